@@ -1,0 +1,117 @@
+# Axcam — top-level build. `make help` lists the targets.
+#
+# Layout: include/axcam.h (the API), src/*.c (the embedded-safe runtime core),
+# src/hosted/*.c (stdio helpers, hosted builds only), tests/ (CMocka),
+# tools/cross, tools/bench, tools/fuzz (their own make fragments), examples/.
+
+PREFIX  ?= /usr/local
+DESTDIR ?=
+LIBDIR  ?= $(PREFIX)/lib
+INCDIR  ?= $(PREFIX)/include
+SAN     ?= 0
+
+CC      ?= cc
+CXX     ?= c++
+AR      ?= ar
+SONAME_MAJOR := 0
+VERSION := 0.1.0
+
+WARN    := -Wall -Wextra -Wshadow -Wdouble-promotion -Wconversion -Wno-sign-conversion \
+           -Wstrict-prototypes -Wmissing-prototypes
+CSTD    := -std=c99 -pedantic
+OPT     ?= -O2
+BASE_CFLAGS := $(CSTD) $(WARN) $(OPT) -fno-math-errno -Iinclude
+
+ifeq ($(SAN),1)
+  BUILD   := build/san
+  SANFLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g
+else
+  BUILD   := build/host
+  SANFLAGS :=
+endif
+ALL_CFLAGS := $(BASE_CFLAGS) $(SANFLAGS) $(CFLAGS)
+
+CORE_SRC   := $(sort $(wildcard src/*.c))
+HOSTED_SRC := $(sort $(wildcard src/hosted/*.c))
+LIB_SRC    := $(CORE_SRC) $(HOSTED_SRC)
+LIB_OBJ    := $(patsubst %.c,$(BUILD)/%.o,$(LIB_SRC))
+LIB_PIC    := $(patsubst %.c,$(BUILD)/pic/%.o,$(LIB_SRC))
+
+STATIC_LIB := $(BUILD)/libaxcam.a
+SHARED_LIB := $(BUILD)/libaxcam.so.$(VERSION)
+
+.PHONY: all lib test host-test cross cross-test bench fuzz example install clean help
+all: lib
+lib: $(STATIC_LIB) $(BUILD)/libaxcam.so
+
+$(BUILD)/%.o: %.c include/axcam.h $(wildcard src/*.h)
+	@mkdir -p $(dir $@)
+	$(CC) $(ALL_CFLAGS) -c $< -o $@
+
+$(BUILD)/pic/%.o: %.c include/axcam.h $(wildcard src/*.h)
+	@mkdir -p $(dir $@)
+	$(CC) $(ALL_CFLAGS) -fPIC -fvisibility=hidden -c $< -o $@
+
+$(STATIC_LIB): $(LIB_OBJ)
+	@rm -f $@
+	$(AR) rcs $@ $^
+
+$(SHARED_LIB): $(LIB_PIC)
+	$(CC) $(SANFLAGS) -shared -Wl,-soname,libaxcam.so.$(SONAME_MAJOR) -o $@ $^ -lm
+
+$(BUILD)/libaxcam.so: $(SHARED_LIB)
+	ln -sf libaxcam.so.$(VERSION) $(BUILD)/libaxcam.so.$(SONAME_MAJOR)
+	ln -sf libaxcam.so.$(VERSION) $@
+
+# ---- tests (CMocka) ------------------------------------------------------
+# Runtime tests: tests/test_*.c except test_hosted_*.c also run on the cross
+# targets; tests/support/*.c are shared helpers (fixtures, double reference).
+TEST_SUPPORT  := $(sort $(wildcard tests/support/*.c))
+RUNTIME_TESTS := $(sort $(filter-out tests/test_hosted_%.c,$(wildcard tests/test_*.c)))
+HOSTED_TESTS  := $(sort $(wildcard tests/test_hosted_*.c))
+TEST_BINS     := $(patsubst tests/%.c,$(BUILD)/tests/%,$(RUNTIME_TESTS) $(HOSTED_TESTS))
+TEST_CFLAGS   := $(ALL_CFLAGS) -Itests -Wno-missing-prototypes -Wno-conversion -Wno-double-promotion
+
+$(BUILD)/tests/%: tests/%.c $(TEST_SUPPORT) $(wildcard tests/support/*.h) $(STATIC_LIB)
+	@mkdir -p $(dir $@)
+	$(CC) $(TEST_CFLAGS) -DAXC_TEST_SOURCE_DIR='"$(CURDIR)/tests"' $< $(TEST_SUPPORT) $(STATIC_LIB) -lcmocka -lm -o $@
+
+host-test: $(TEST_BINS)
+	@set -e; export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1; \
+	for t in $(TEST_BINS); do echo "== $$t"; $$t; done
+
+test: host-test cross-test
+
+# ---- example (the README's first command) ---------------------------------
+example: $(STATIC_LIB)
+	@mkdir -p $(BUILD)/examples
+	$(CC) $(ALL_CFLAGS) examples/ocamcalib_demo.c $(STATIC_LIB) -lm -o $(BUILD)/examples/ocamcalib_demo
+	$(BUILD)/examples/ocamcalib_demo examples/ocamcalib_fisheye2.txt $(BUILD)/examples/ocamcalib_fisheye2.axc
+
+# ---- install ---------------------------------------------------------------
+install: lib
+	install -d $(DESTDIR)$(INCDIR) $(DESTDIR)$(LIBDIR) $(DESTDIR)$(LIBDIR)/pkgconfig
+	install -m 644 include/axcam.h $(DESTDIR)$(INCDIR)/axcam.h
+	install -m 644 $(STATIC_LIB) $(DESTDIR)$(LIBDIR)/libaxcam.a
+	install -m 755 $(SHARED_LIB) $(DESTDIR)$(LIBDIR)/libaxcam.so.$(VERSION)
+	ln -sf libaxcam.so.$(VERSION) $(DESTDIR)$(LIBDIR)/libaxcam.so.$(SONAME_MAJOR)
+	ln -sf libaxcam.so.$(VERSION) $(DESTDIR)$(LIBDIR)/libaxcam.so
+	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@LIBDIR@|$(LIBDIR)|' -e 's|@INCDIR@|$(INCDIR)|' \
+	    -e 's|@VERSION@|$(VERSION)|' axcam.pc.in > $(DESTDIR)$(LIBDIR)/pkgconfig/axcam.pc
+
+clean:
+	rm -rf build
+
+help:
+	@echo "make              build libaxcam.a and libaxcam.so ($(BUILD))"
+	@echo "make example      build and run the OCamCalib example"
+	@echo "make test         CMocka suite on the host, then on aarch64 and Cortex-M4F under qemu"
+	@echo "make test SAN=1   the same with the host build under ASan+UBSan"
+	@echo "make cross        cross builds + size report; make cross-test runs them"
+	@echo "make bench        benchmarks against OpenCV"
+	@echo "make fuzz         libFuzzer on the parameter-file loader (FUZZ_SECONDS=60)"
+	@echo "make install PREFIX=/usr DESTDIR=pkg"
+
+-include tools/cross/cross.mk
+-include tools/bench/bench.mk
+-include tools/fuzz/fuzz.mk

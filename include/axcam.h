@@ -1,0 +1,274 @@
+/*
+ * axcam.h — Axcam runtime: the radially symmetric axial (non-central) camera
+ * model, its parameter file, projection and back-projection in float.
+ *
+ * This header is the manual. Everything the runtime does is declared here.
+ *
+ * ------------------------------------------------------------------------
+ * 1. The model
+ * ------------------------------------------------------------------------
+ * Camera frame: x right, y down, z forward (optical axis), metres.
+ * Pixel frame:  u right, v down; (0, 0) is the centre of the top-left pixel.
+ *
+ * A pixel (u, v) maps to a point (x, y) of the ideal image plane (units:
+ * ideal-plane pixels) through the sensor transform, and the ray of (x, y) is
+ *
+ *     (0, 0, g(rho)) + d * (x, y, f(rho)),   d > 0,   rho = |(x, y)|
+ *
+ * (Tezaur, Kumar, Nestares, "A New Non-central Model for Fisheye
+ * Calibration", eq. (7)). f(rho) is the distortion function: the axial
+ * component of the ray direction, in ideal-plane pixels; f < 0 is normal for
+ * incidence angles past 90 degrees. g(rho) is the viewpoint shift: the position
+ * of the ray's origin on the optical axis, in metres (g == 0: central camera).
+ * Tardif et al.'s per-circle focal length f_d and optical centre t_d are the
+ * sampled form of the same two functions.
+ *
+ * Sensor transform, ideal plane -> pixel (a 3x3 homography written so that
+ * affine and identity are exact special cases):
+ *
+ *     p = stretch * (x, y)            (stretch: 2x2, row-major)
+ *     w = 1 + projective . (x, y)
+ *     (u, v) = p / w + centre
+ *
+ * - identity (Tardif):      stretch = I, projective = 0.
+ * - affine (OCamCalib, Matlab): projective = 0, any invertible stretch.
+ *   OCamCalib's  [row; col] = [c d; e 1] [xp; yp] + [xc; yc]  with
+ *   (x, y) = (yp, xp) becomes stretch = [1 e; d c], centre = (yc, xc), and
+ *   f(rho) = -ss(rho) because OCamCalib's z axis points backwards.
+ * - homography (Tezaur eq. (5), parameters c1 c2 a1 a2 p1 p2):
+ *   stretch = [a1 a2; 0 1], projective = (p1*a1, p1*a2 + p2), centre = (c1, c2).
+ *
+ * Radial functions, of the normalised radius t = rho / rho_ref:
+ * - polynomial: sum of c_k t^k over the powers set in power_mask (any powers,
+ *   as OCamCalib; even powers only, as Tezaur eq. (4) and (8)). Evaluated in
+ *   t with Horner's scheme (in t^2 when only even powers are present), so
+ *   float keeps its precision at any degree up to AXC_POLY_MAX_DEGREE.
+ * - table: samples y_i at rho_i = i * table_rho_max / (count - 1), with a
+ *   cubic Hermite (Catmull-Rom) interpolant, continuous in value and slope,
+ *   mirrored at rho = 0 so the function is even and flat at the centre.
+ *
+ * Valid radius: the model is used for rho in [0, rho_valid], where rho_valid
+ * is the smaller of rho_max (the image circle, from the parameters) and the
+ * first radius at which the incidence angle atan2(rho, f(rho)) stops growing
+ * (f - rho f' <= 0). Beyond it projection is not one-to-one and the runtime
+ * reports AXC_E_OUT_OF_FOV instead of returning a pixel.
+ *
+ * ------------------------------------------------------------------------
+ * 2. Two structs: parameters (exact, double) and model (float, derived)
+ * ------------------------------------------------------------------------
+ * axc_params holds what the parameter file holds, in float64, so a host can
+ * write a calibration without loss. axc_model is what the device uses: float
+ * copies plus precomputed values (inverse stretch, valid radius, starting-guess
+ * table for projection). Build it with axc_model_init() or axc_model_load().
+ * Treat both as plain data; never change an axc_model by hand.
+ *
+ * No function allocates memory, keeps global state or needs anything beyond
+ * <math.h>'s sqrtf. Everything that can fail returns an int: AXC_OK (0) or a
+ * negative AXC_E_* code that axc_strerror() names.
+ */
+#ifndef AXCAM_H
+#define AXCAM_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#if defined(_WIN32) && defined(AXC_BUILD_SHARED)
+#define AXC_API __declspec(dllexport)
+#elif defined(__GNUC__) && __GNUC__ >= 4
+#define AXC_API __attribute__((visibility("default")))
+#else
+#define AXC_API
+#endif
+
+/* ---- Version ---------------------------------------------------------- */
+#define AXC_VERSION_MAJOR 0
+#define AXC_VERSION_MINOR 1
+#define AXC_VERSION_PATCH 0
+#define AXC_VERSION_NUMBER \
+    (AXC_VERSION_MAJOR * 10000 + AXC_VERSION_MINOR * 100 + AXC_VERSION_PATCH)
+
+/* Version of the library actually linked (compare with AXC_VERSION_NUMBER). */
+AXC_API uint32_t axc_version_number(void);
+AXC_API const char *axc_version_string(void);
+
+/* ---- Error codes ------------------------------------------------------ */
+#define AXC_OK 0
+/* arguments and results */
+#define AXC_E_ARGUMENT        (-1)  /* null pointer or impossible argument */
+#define AXC_E_NONFINITE_INPUT (-2)  /* NaN or infinity in a point or pixel */
+#define AXC_E_OUT_OF_FOV      (-3)  /* outside the valid radius / behind the camera */
+#define AXC_E_DEGENERATE      (-4)  /* point at the ray origin: no direction */
+#define AXC_E_BUFFER_TOO_SMALL (-5) /* caller's buffer is smaller than needed */
+/* parameters */
+#define AXC_E_BAD_SENSOR      (-10) /* unknown sensor kind, singular or inconsistent transform */
+#define AXC_E_BAD_RADIAL      (-11) /* unknown radial kind, bad count, mask or table span */
+#define AXC_E_BAD_DISTORTION  (-12) /* f(0) <= 0: the axis does not look forward */
+#define AXC_E_BAD_RADIUS      (-13) /* rho_ref or rho_max not positive, or no valid radius */
+#define AXC_E_BAD_IMAGE_SIZE  (-14) /* width or height 0 or above AXC_MAX_IMAGE_SIZE */
+#define AXC_E_NONFINITE_PARAM (-15) /* NaN or infinity in a parameter */
+#define AXC_E_PARAM_RANGE     (-16) /* finite, but does not fit a float */
+/* parameter file */
+#define AXC_E_TRUNCATED       (-20) /* buffer shorter than the header or the declared length */
+#define AXC_E_BAD_MAGIC       (-21) /* not an Axcam parameter file */
+#define AXC_E_VERSION         (-22) /* format major version this reader does not know */
+#define AXC_E_OVERSIZED       (-23) /* declared length above AXC_FILE_MAX_SIZE */
+#define AXC_E_TRAILING_DATA   (-24) /* buffer longer than the declared length */
+#define AXC_E_CRC             (-25) /* CRC-32 mismatch: corrupt file */
+#define AXC_E_BAD_RECORD      (-26) /* record overruns the file or has the wrong length */
+#define AXC_E_UNKNOWN_RECORD  (-27) /* unknown record marked required */
+#define AXC_E_DUPLICATE_RECORD (-28)
+#define AXC_E_MISSING_RECORD  (-29) /* a required record is absent */
+#define AXC_E_IO              (-30) /* file helpers only: open/read/write/rename failed */
+
+/* Short English text for an error code; never NULL. */
+AXC_API const char *axc_strerror(int code);
+
+/* ---- Limits ----------------------------------------------------------- */
+#define AXC_POLY_MAX_DEGREE   19   /* polynomial powers 0..19 */
+#define AXC_TABLE_MAX_SAMPLES 64
+#define AXC_RADIAL_MAX_VALUES 64   /* >= AXC_POLY_MAX_DEGREE + 1, >= table samples */
+#define AXC_GUESS_SAMPLES     64   /* projection starting-guess table */
+#define AXC_MAX_IMAGE_SIZE    65535
+#define AXC_FILE_MAX_SIZE     65536
+
+/* ---- Kinds ------------------------------------------------------------ */
+#define AXC_SENSOR_IDENTITY   1    /* centre only */
+#define AXC_SENSOR_AFFINE     2    /* centre + 2x2 stretch */
+#define AXC_SENSOR_HOMOGRAPHY 3    /* centre + stretch + projective row */
+
+#define AXC_RADIAL_ZERO  0         /* g == 0 (central); not allowed for f */
+#define AXC_RADIAL_POLY  1
+#define AXC_RADIAL_TABLE 2
+
+/* ---- Parameters: the exact (float64) description ---------------------- */
+typedef struct axc_radial_params {
+    int32_t  kind;          /* AXC_RADIAL_* */
+    uint32_t power_mask;    /* POLY: bit k set <=> the t^k term is present */
+    int32_t  count;         /* TABLE: number of samples, 2..AXC_TABLE_MAX_SAMPLES */
+    int32_t  reserved;      /* 0 */
+    double   table_rho_max; /* TABLE: rho of the last sample (> 0) */
+    /* POLY: value[k] = coefficient c_k of t^k (0 where the mask bit is clear);
+       TABLE: value[i] = sample i. Units: px for f, metres for g. */
+    double   value[AXC_RADIAL_MAX_VALUES];
+} axc_radial_params;
+
+typedef struct axc_params {
+    uint32_t image_width;   /* pixels, 1..AXC_MAX_IMAGE_SIZE */
+    uint32_t image_height;
+    int32_t  sensor_kind;   /* AXC_SENSOR_* */
+    int32_t  reserved;      /* 0 */
+    double   centre[2];     /* (u, v) of the optical axis, px */
+    double   stretch[4];    /* row-major 2x2; identity for AXC_SENSOR_IDENTITY */
+    double   projective[2]; /* zero unless AXC_SENSOR_HOMOGRAPHY */
+    double   rho_ref;       /* normalisation radius of the polynomials, px */
+    double   rho_max;       /* image circle radius in the ideal plane, px */
+    axc_radial_params distortion;      /* f(rho) */
+    axc_radial_params viewpoint_shift; /* g(rho); kind AXC_RADIAL_ZERO if central */
+} axc_params;
+
+/* Sets an identity sensor, centre (cx, cy), g == 0 and an empty polynomial f;
+   the caller then fills the distortion coefficients and radii. */
+AXC_API void axc_params_defaults(axc_params *params, uint32_t width,
+                                 uint32_t height, double cx, double cy);
+
+/* ---- Model: the float form used for projection ------------------------ */
+typedef struct axc_radial {
+    int32_t kind;           /* AXC_RADIAL_* */
+    int32_t count;          /* POLY: number of Horner terms; TABLE: samples */
+    int32_t even_only;      /* POLY: 1 if value[] are coefficients of t^2 powers */
+    int32_t reserved;
+    float   scale;          /* POLY: 1/rho_ref; TABLE: (count-1)/table_rho_max */
+    float   value[AXC_RADIAL_MAX_VALUES];
+} axc_radial;
+
+typedef struct axc_model {
+    uint32_t image_width;
+    uint32_t image_height;
+    int32_t  sensor_kind;
+    int32_t  central;           /* 1 if g == 0 */
+    float    centre[2];
+    float    stretch[4];
+    float    stretch_inverse[4];
+    float    projective[2];
+    float    rho_ref;
+    float    rho_valid;         /* usable radius (see section 1) */
+    float    valid_distortion;  /* f(rho_valid) */
+    float    valid_shift;       /* g(rho_valid) */
+    float    axis_shift;        /* g(0) */
+    float    guess_step;        /* w spacing of guess_rho (see project.c) */
+    float    guess_step_inverse;
+    axc_radial distortion;
+    axc_radial viewpoint_shift;
+    float    guess_rho[AXC_GUESS_SAMPLES]; /* central rho at w = i * guess_step */
+} axc_model;
+
+/* Checks the parameters and derives the float model. Error codes: the
+   parameter group (AXC_E_BAD_*, AXC_E_NONFINITE_PARAM, AXC_E_PARAM_RANGE). */
+AXC_API int axc_model_init(axc_model *model, const axc_params *params);
+
+/* ---- Projection ------------------------------------------------------- */
+/* Point (camera frame, metres) -> pixel. Solves R f(rho) - (Z - g(rho)) rho = 0
+   (Tezaur eq. (11), corrected) with a bracketed Newton iteration.
+   jacobian: NULL, or 6 floats receiving d(u,v)/d(X,Y,Z) row-major.
+   Returns AXC_OK, AXC_E_OUT_OF_FOV (not seen by the lens, incl. behind it),
+   AXC_E_DEGENERATE (point at the axial ray origin), AXC_E_NONFINITE_INPUT.
+   On error pixel (and jacobian) are left untouched. */
+AXC_API int axc_project(const axc_model *model, const float point[3],
+                        float pixel[2], float jacobian[6]);
+
+/* Direction (point at infinity, any length > 0) -> pixel; g drops out.
+   jacobian: d(u,v)/d(direction). */
+AXC_API int axc_project_direction(const axc_model *model,
+                                  const float direction[3], float pixel[2],
+                                  float jacobian[6]);
+
+/* Pixel -> ray: origin (0, 0, g(rho)) in metres and unit direction.
+   origin may be NULL. Returns AXC_E_OUT_OF_FOV outside the valid radius. */
+AXC_API int axc_unproject(const axc_model *model, const float pixel[2],
+                          float origin[3], float direction[3]);
+
+/* Incidence-angle limit of the model as (sin, cos) of the largest angle
+   between the optical axis and a ray, from the valid radius. */
+AXC_API int axc_field_of_view(const axc_model *model, float *sin_max,
+                              float *cos_max);
+
+/* ---- Parameter file (see docs/parameter-file.md) ---------------------- */
+/* Bytes axc_params_encode() writes for these parameters (0 if invalid). */
+AXC_API size_t axc_params_encoded_size(const axc_params *params);
+
+/* Writes the file image into buf. Checks the parameters first (a file that
+   would not load is never written). size_out may be NULL. */
+AXC_API int axc_params_encode(const axc_params *params, void *buf,
+                              size_t capacity, size_t *size_out);
+
+/* Reads a file image of exactly `size` bytes. Checks structure, CRC and that
+   every value is finite and fits a float; semantic checks are axc_model_init's. */
+AXC_API int axc_params_decode(axc_params *params, const void *buf, size_t size);
+
+/* Decode + axc_model_init: the one call a device needs. */
+AXC_API int axc_model_load(axc_model *model, const void *buf, size_t size);
+
+/* CRC-32 (IEEE 802.3, as zlib's crc32), start with crc = 0. */
+AXC_API uint32_t axc_crc32(uint32_t crc, const void *data, size_t size);
+
+/* ---- Hosted helpers (not in the embedded build; need stdio) ----------- */
+#ifndef AXC_NO_STDIO
+/* Reads a parameter file from disk. */
+AXC_API int axc_params_read_file(axc_params *params, const char *path);
+/* Writes atomically: temporary file in the same folder, fsync, rename. */
+AXC_API int axc_params_write_file(const axc_params *params, const char *path);
+/* Parses OCamCalib's calib_results.txt text (DIRECT polynomial, centre
+   row/column, affine c d e, height width) into exact parameters; rho_max is
+   the distance from the centre to the farthest image corner. */
+AXC_API int axc_params_from_ocamcalib(axc_params *params, const char *text,
+                                      size_t size);
+#endif
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* AXCAM_H */

@@ -1,0 +1,43 @@
+/* Error names and the library version. */
+#include "axcam.h"
+
+uint32_t axc_version_number(void) { return AXC_VERSION_NUMBER; }
+
+#define AXC_STR2(x) #x
+#define AXC_STR(x) AXC_STR2(x)
+const char *axc_version_string(void)
+{
+    return AXC_STR(AXC_VERSION_MAJOR) "." AXC_STR(AXC_VERSION_MINOR) "." AXC_STR(
+        AXC_VERSION_PATCH);
+}
+
+const char *axc_strerror(int code)
+{
+    switch (code) {
+    case AXC_OK: return "success";
+    case AXC_E_ARGUMENT: return "invalid argument (null pointer or impossible value)";
+    case AXC_E_NONFINITE_INPUT: return "input point or pixel is NaN or infinite";
+    case AXC_E_OUT_OF_FOV: return "outside the field of view (valid image radius)";
+    case AXC_E_DEGENERATE: return "point coincides with the ray origin: no direction";
+    case AXC_E_BUFFER_TOO_SMALL: return "buffer too small";
+    case AXC_E_BAD_SENSOR: return "sensor transform unknown, singular or inconsistent with its kind";
+    case AXC_E_BAD_RADIAL: return "radial function unknown, or bad power mask, count or table span";
+    case AXC_E_BAD_DISTORTION: return "distortion f(0) must be positive (axis looks forward)";
+    case AXC_E_BAD_RADIUS: return "rho_ref / rho_max not positive, or no valid image radius";
+    case AXC_E_BAD_IMAGE_SIZE: return "image width or height is 0 or too large";
+    case AXC_E_NONFINITE_PARAM: return "a parameter is NaN or infinite";
+    case AXC_E_PARAM_RANGE: return "a parameter does not fit in a float";
+    case AXC_E_TRUNCATED: return "parameter file truncated";
+    case AXC_E_BAD_MAGIC: return "not an Axcam parameter file (bad magic)";
+    case AXC_E_VERSION: return "parameter file format version not supported";
+    case AXC_E_OVERSIZED: return "parameter file larger than AXC_FILE_MAX_SIZE";
+    case AXC_E_TRAILING_DATA: return "data after the declared end of the parameter file";
+    case AXC_E_CRC: return "parameter file CRC-32 mismatch (corrupt)";
+    case AXC_E_BAD_RECORD: return "malformed record in the parameter file";
+    case AXC_E_UNKNOWN_RECORD: return "unknown required record in the parameter file";
+    case AXC_E_DUPLICATE_RECORD: return "duplicate record in the parameter file";
+    case AXC_E_MISSING_RECORD: return "required record missing from the parameter file";
+    case AXC_E_IO: return "file input/output error";
+    default: return "unknown error code";
+    }
+}

@@ -1,0 +1,57 @@
+/* Hosted helpers: read a parameter file, write one atomically. */
+#define _POSIX_C_SOURCE 200809L
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+#include "axcam.h"
+
+int axc_params_read_file(axc_params *params, const char *path)
+{
+    if (!params || !path) return AXC_E_ARGUMENT;
+    FILE *fp = fopen(path, "rb");
+    if (!fp) return AXC_E_IO;
+    /* One byte more than the largest valid file, so oversize is detected. */
+    unsigned char *buf = (unsigned char *)malloc(AXC_FILE_MAX_SIZE + 1);
+    if (!buf) { fclose(fp); return AXC_E_IO; }
+    const size_t n = fread(buf, 1, AXC_FILE_MAX_SIZE + 1, fp);
+    const int failed = ferror(fp);
+    fclose(fp);
+    int err = failed ? AXC_E_IO
+            : n > AXC_FILE_MAX_SIZE ? AXC_E_OVERSIZED
+            : axc_params_decode(params, buf, n);
+    free(buf);
+    return err;
+}
+
+int axc_params_write_file(const axc_params *params, const char *path)
+{
+    if (!params || !path) return AXC_E_ARGUMENT;
+    const size_t size = axc_params_encoded_size(params);
+    unsigned char buf[AXC_FILE_MAX_SIZE];
+    int err = axc_params_encode(params, buf, sizeof buf, 0);
+    if (err) return err;
+
+    const size_t len = strlen(path);
+    char *tmp = (char *)malloc(len + 16);
+    if (!tmp) return AXC_E_IO;
+    memcpy(tmp, path, len);
+    memcpy(tmp + len, ".tmp-XXXXXX", 12);
+    const int fd = mkstemp(tmp);
+    if (fd < 0) { free(tmp); return AXC_E_IO; }
+    size_t done = 0;
+    while (done < size) {
+        const ssize_t w = write(fd, buf + done, size - done);
+        if (w <= 0) break;
+        done += (size_t)w;
+    }
+    /* Data reaches the disk before the name points at it. */
+    const int ok = done == size && fsync(fd) == 0;
+    if (close(fd) != 0 || !ok || rename(tmp, path) != 0) {
+        unlink(tmp);
+        free(tmp);
+        return AXC_E_IO;
+    }
+    free(tmp);
+    return AXC_OK;
+}

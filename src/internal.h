@@ -1,0 +1,30 @@
+/* Internal declarations shared by the runtime core's files. Not installed. */
+#ifndef AXC_INTERNAL_H
+#define AXC_INTERNAL_H
+
+#include "axcam.h"
+
+/* Value of a radial function at rho and, if deriv is not NULL, d/d rho. */
+float axc__radial_eval(const axc_radial *r, float rho, float *deriv);
+
+/* Ideal plane -> pixel; jacobian (d(u,v)/d(x,y), row-major 2x2) may be NULL. */
+void axc__ideal_to_pixel(const axc_model *m, float x, float y, float pixel[2],
+                         float jacobian[4]);
+
+/* Pixel -> ideal plane; AXC_E_OUT_OF_FOV beyond the homography's horizon. */
+int axc__pixel_to_ideal(const axc_model *m, float u, float v, float ideal[2]);
+
+/* Root rho in (0, rho_valid] of G(rho) = R f(rho) - (Z - g(rho)) rho, g used
+   only if use_shift; requires G(0) > 0 >= G(rho_valid). rho is the start. */
+float axc__solve_radius(const axc_model *m, float R, float Z, int use_shift,
+                        float rho);
+
+/* float64 bit pattern -> float, round to nearest even; values below float's
+   normal range become subnormal or zero. AXC_E_NONFINITE_PARAM for NaN/inf,
+   AXC_E_PARAM_RANGE if the magnitude overflows a float. */
+int axc__f64_to_f32(double value, float *out);
+
+/* +0 or -0, tested on the bits (no double arithmetic on single-precision FPUs). */
+int axc__f64_is_zero(double value);
+
+#endif
