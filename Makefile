@@ -70,7 +70,8 @@ TEST_SUPPORT  := $(sort $(wildcard tests/support/*.c))
 RUNTIME_TESTS := $(sort $(filter-out tests/test_hosted_%.c,$(wildcard tests/test_*.c)))
 HOSTED_TESTS  := $(sort $(wildcard tests/test_hosted_*.c))
 TEST_BINS     := $(patsubst tests/%.c,$(BUILD)/tests/%,$(RUNTIME_TESTS) $(HOSTED_TESTS))
-TEST_CFLAGS   := $(ALL_CFLAGS) -Itests -Wno-missing-prototypes -Wno-conversion -Wno-double-promotion
+APP_CFLAGS    := $(ALL_CFLAGS) -Wno-missing-prototypes -Wno-conversion -Wno-double-promotion
+TEST_CFLAGS   := $(APP_CFLAGS) -Itests
 
 $(BUILD)/tests/%: tests/%.c $(TEST_SUPPORT) $(wildcard tests/support/*.h) $(STATIC_LIB)
 	@mkdir -p $(dir $@)
@@ -85,7 +86,7 @@ test: host-test cross-test
 # ---- example (the README's first command) ---------------------------------
 example: $(STATIC_LIB)
 	@mkdir -p $(BUILD)/examples
-	$(CC) $(ALL_CFLAGS) examples/ocamcalib_demo.c $(STATIC_LIB) -lm -o $(BUILD)/examples/ocamcalib_demo
+	$(CC) $(APP_CFLAGS) examples/ocamcalib_demo.c $(STATIC_LIB) -lm -o $(BUILD)/examples/ocamcalib_demo
 	$(BUILD)/examples/ocamcalib_demo examples/ocamcalib_fisheye2.txt $(BUILD)/examples/ocamcalib_fisheye2.axc
 
 # ---- install ---------------------------------------------------------------

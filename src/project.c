@@ -125,13 +125,46 @@ static int project_core(const axc_model *m, float X, float Y, float Z,
     return AXC_OK;
 }
 
+/* Points far from the usual scale are rescaled before squaring so X^2 + Y^2
+   neither overflows nor underflows; the Jacobian scales back. */
+#define RESCALE_ABOVE 1e15f
+#define RESCALE_BELOW 1e-15f
+
+static float max_abs3(float a, float b, float c)
+{
+    float m = fabsf(a);
+    if (fabsf(b) > m) m = fabsf(b);
+    if (fabsf(c) > m) m = fabsf(c);
+    return m;
+}
+
+/* Projection where the scale of P does not matter (a direction, or any point
+   for a central model). */
+static int project_homogeneous(const axc_model *m, const float P[3], float pixel[2],
+                               float jacobian[6])
+{
+    const float s = max_abs3(P[0], P[1], P[2]);
+    if (s == 0.0f) return AXC_E_DEGENERATE;
+    if (s >= RESCALE_BELOW && s <= RESCALE_ABOVE)
+        return project_core(m, P[0], P[1], P[2], 0, pixel, jacobian);
+    const float k = 1.0f / s;
+    int err = project_core(m, P[0] * k, P[1] * k, P[2] * k, 0, pixel, jacobian);
+    if (!err && jacobian)
+        for (int i = 0; i < 6; ++i) jacobian[i] *= k;
+    return err;
+}
+
 int axc_project(const axc_model *model, const float point[3], float pixel[2],
                 float jacobian[6])
 {
     if (!model || !point || !pixel) return AXC_E_ARGUMENT;
     if (!is_finite3(point)) return AXC_E_NONFINITE_INPUT;
-    return project_core(model, point[0], point[1], point[2], !model->central,
-                        pixel, jacobian);
+    if (model->central) return project_homogeneous(model, point, pixel, jacobian);
+    const float s = max_abs3(point[0], point[1], point[2] - model->axis_shift);
+    /* At 1e15 m the viewpoint shift is far below float resolution: a direction. */
+    if (s > RESCALE_ABOVE) return project_homogeneous(model, point, pixel, jacobian);
+    if (s < RESCALE_BELOW) return AXC_E_DEGENERATE; /* at the axial ray origin */
+    return project_core(model, point[0], point[1], point[2], 1, pixel, jacobian);
 }
 
 int axc_project_direction(const axc_model *model, const float direction[3],
@@ -139,8 +172,7 @@ int axc_project_direction(const axc_model *model, const float direction[3],
 {
     if (!model || !direction || !pixel) return AXC_E_ARGUMENT;
     if (!is_finite3(direction)) return AXC_E_NONFINITE_INPUT;
-    return project_core(model, direction[0], direction[1], direction[2], 0,
-                        pixel, jacobian);
+    return project_homogeneous(model, direction, pixel, jacobian);
 }
 
 int axc_unproject(const axc_model *model, const float pixel[2], float origin[3],
