@@ -199,6 +199,8 @@ typedef struct axc_model {
     float    valid_distortion;  /* f(rho_valid) */
     float    valid_shift;       /* g(rho_valid) */
     float    axis_shift;        /* g(0) */
+    float    distortion_curvature; /* bound on |f''| over [0, rho_valid] */
+    float    shift_curvature;   /* bound on |2 g' + rho g''| over [0, rho_valid] */
     float    guess_step;        /* w spacing of guess_rho (see project.c) */
     float    guess_step_inverse;
     axc_radial distortion;

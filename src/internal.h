@@ -4,8 +4,9 @@
 
 #include "axcam.h"
 
-/* Value of a radial function at rho and, if deriv is not NULL, d/d rho. */
-float axc__radial_eval(const axc_radial *r, float rho, float *deriv);
+/* Value of a radial function at rho and, where not NULL, its first and
+   second derivatives d/d rho. */
+float axc__radial_eval(const axc_radial *r, float rho, float *d1, float *d2);
 
 /* Ideal plane -> pixel; jacobian (d(u,v)/d(x,y), row-major 2x2) may be NULL. */
 void axc__ideal_to_pixel(const axc_model *m, float x, float y, float pixel[2],
@@ -23,6 +24,17 @@ float axc__solve_radius(const axc_model *m, float R, float Z, int use_shift,
    normal range become subnormal or zero. AXC_E_NONFINITE_PARAM for NaN/inf,
    AXC_E_PARAM_RANGE if the magnitude overflows a float. */
 int axc__f64_to_f32(double value, float *out);
+
+/* Angle coordinate of the direction (R, Z), a = atan2(R, Z):
+   w = R / (R + Z) = tan a / (1 + tan a) in front (Z >= 0), 2 - R / (R - Z)
+   behind. It grows from 0 on the axis through 1 at 90 degrees to 2 straight
+   backwards, with dw/da in [1/2, 1] and continuous: a good table index for
+   any field of view, at the cost of one division (no sqrt, no trigonometry).
+   Its inverse on the unit square: (R, Z) = (min(w, 2 - w), 1 - w). */
+static inline float axc__angle_coordinate(float R, float Z)
+{
+    return (Z >= 0.0f) ? R / (R + Z) : 2.0f - R / (R - Z);
+}
 
 /* +0 or -0, tested on the bits (no double arithmetic on single-precision FPUs). */
 int axc__f64_is_zero(double value);

@@ -7,6 +7,8 @@
 
 #define VALID_RADIUS_SCAN_STEPS 256
 #define VALID_RADIUS_BISECTIONS 32
+#define CURVATURE_SAMPLES 512
+#define CURVATURE_MARGIN 1.25f
 
 void axc_params_defaults(axc_params *p, uint32_t width, uint32_t height,
                          double cx, double cy)
@@ -93,7 +95,7 @@ static float radial_domain(const axc_radial *r, float limit)
 static float angle_growth(const axc_radial *f, float rho)
 {
     float df;
-    const float v = axc__radial_eval(f, rho, &df);
+    const float v = axc__radial_eval(f, rho, &df, 0);
     return v - rho * df;
 }
 
@@ -114,6 +116,26 @@ static float find_valid_radius(const axc_radial *f, float limit)
         prev = rho;
     }
     return limit;
+}
+
+/* Bounds on the second derivatives the projection solver needs (its stopping
+   rule): max |f''| and max |2 g' + rho g''| on [0, rho_valid], sampled densely
+   and widened by a margin (a table's second derivative is piecewise linear
+   and jumps at the knots, so the samples just beside a knot see its extremes). */
+static void find_curvatures(axc_model *m)
+{
+    float fmax = 0.0f, gmax = 0.0f;
+    for (int j = 0; j <= CURVATURE_SAMPLES; ++j) {
+        const float rho = m->rho_valid * ((float)j / (float)CURVATURE_SAMPLES);
+        float d1, d2;
+        axc__radial_eval(&m->distortion, rho, &d1, &d2);
+        if (fabsf(d2) > fmax) fmax = fabsf(d2);
+        axc__radial_eval(&m->viewpoint_shift, rho, &d1, &d2);
+        const float gc = fabsf(2.0f * d1 + rho * d2);
+        if (gc > gmax) gmax = gc;
+    }
+    m->distortion_curvature = CURVATURE_MARGIN * fmax;
+    m->shift_curvature = CURVATURE_MARGIN * gmax;
 }
 
 static int init_sensor(axc_model *m, const axc_params *p)
@@ -170,7 +192,7 @@ int axc_model_init(axc_model *model, const axc_params *params)
     if (!err) err = init_radial(&m.viewpoint_shift, &params->viewpoint_shift, m.rho_ref, 1);
     if (err) return err;
 
-    if (!(axc__radial_eval(&m.distortion, 0.0f, 0) > 0.0f)) return AXC_E_BAD_DISTORTION;
+    if (!(axc__radial_eval(&m.distortion, 0.0f, 0, 0) > 0.0f)) return AXC_E_BAD_DISTORTION;
     m.central = 1;
     for (int i = 0; i < m.viewpoint_shift.count; ++i)
         if (m.viewpoint_shift.value[i] != 0.0f) m.central = 0;
@@ -178,28 +200,28 @@ int axc_model_init(axc_model *model, const axc_params *params)
     const float limit = radial_domain(&m.viewpoint_shift, radial_domain(&m.distortion, rho_max));
     m.rho_valid = find_valid_radius(&m.distortion, limit);
     if (!(m.rho_valid > 1e-3f * limit)) return AXC_E_BAD_RADIUS;
-    m.valid_distortion = axc__radial_eval(&m.distortion, m.rho_valid, 0);
-    m.valid_shift = axc__radial_eval(&m.viewpoint_shift, m.rho_valid, 0);
-    m.axis_shift = axc__radial_eval(&m.viewpoint_shift, 0.0f, 0);
+    m.valid_distortion = axc__radial_eval(&m.distortion, m.rho_valid, 0, 0);
+    m.valid_shift = axc__radial_eval(&m.viewpoint_shift, m.rho_valid, 0, 0);
+    m.axis_shift = axc__radial_eval(&m.viewpoint_shift, 0.0f, 0, 0);
     if (!(fabsf(m.valid_distortion) < 3e38f && fabsf(m.valid_shift) < 3e38f))
         return AXC_E_BAD_RADIUS;
     /* The homography must not reach its horizon (w = 0) inside the circle. */
     if (!(1.0f - (fabsf(m.projective[0]) + fabsf(m.projective[1])) * m.rho_valid > 0.25f))
         return AXC_E_BAD_SENSOR;
 
+    find_curvatures(&m);
+
     /* Starting-guess table: central radius at uniform steps of the angle
-       coordinate w (see project.c), from the axis to the valid radius. On the
-       direction (R, Z) = (2q, 1 - q^2), q = w / (1 - w) = tan(angle / 2). */
-    const float r = m.rho_valid, fv = m.valid_distortion;
-    const float L = sqrtf(r * r + fv * fv);
-    const float w_max = r / (((fv >= 0.0f) ? L + fv : r * r / (L - fv)) + r);
+       coordinate w (internal.h), from the axis to the valid radius. */
+    const float w_max = axc__angle_coordinate(m.rho_valid, m.valid_distortion);
     m.guess_step = w_max / (float)(AXC_GUESS_SAMPLES - 1);
     m.guess_step_inverse = 1.0f / m.guess_step;
     m.guess_rho[0] = 0.0f;
     m.guess_rho[AXC_GUESS_SAMPLES - 1] = m.rho_valid;
     for (int i = 1; i < AXC_GUESS_SAMPLES - 1; ++i) {
-        const float w = (float)i * m.guess_step, q = w / (1.0f - w);
-        m.guess_rho[i] = axc__solve_radius(&m, 2.0f * q, 1.0f - q * q, 0, m.guess_rho[i - 1]);
+        const float w = (float)i * m.guess_step;
+        const float R = (w <= 1.0f) ? w : 2.0f - w;
+        m.guess_rho[i] = axc__solve_radius(&m, R, 1.0f - w, 0, m.guess_rho[i - 1]);
     }
     *model = m;
     return AXC_OK;

@@ -21,56 +21,62 @@ static int is_finite3(const float v[3])
     return s == 0.0f;
 }
 
+
+
+
+
 float axc__solve_radius(const axc_model *m, float R, float Z, int use_shift,
                         float rho)
 {
-    /* Stop at a step of ~1 ulp of the valid radius, or when Newton steps stop
-       shrinking quadratically near that size: the rounding noise of G. */
+    /* Target: about one float ulp of the valid radius. A Newton step of size
+       d leaves an error of at most max|G''| d^2 / (2 |G'|); once that bound is
+       below the target the step's result is returned, so a good start needs a
+       single evaluation. max|G''| comes from curvature bounds found at init. */
     const float tol = m->rho_valid * (1.0f / 8388608.0f);
-    float lo = 0.0f, hi = m->rho_valid, previous = hi;
+    const float ddG = R * m->distortion_curvature + (use_shift ? m->shift_curvature : 0.0f);
+    float lo = 0.0f, hi = m->rho_valid;
     for (int i = 0; i < SOLVER_MAX_ITERATIONS; ++i) {
         float df, g = 0.0f, dg = 0.0f;
-        const float f = axc__radial_eval(&m->distortion, rho, &df);
-        if (use_shift) g = axc__radial_eval(&m->viewpoint_shift, rho, &dg);
+        const float f = axc__radial_eval(&m->distortion, rho, &df, 0);
+        if (use_shift) g = axc__radial_eval(&m->viewpoint_shift, rho, &dg, 0);
         const float G = R * f - (Z - g) * rho;
         const float dG = R * df - Z + g + rho * dg;
         if (G > 0.0f) lo = rho;
         else if (G < 0.0f) hi = rho;
         else return rho;
-        float next = rho - G / dG;
-        float step = fabsf(next - rho);
+        const float step = G / dG, next = rho - step;
         if (next >= lo && next <= hi) { /* closed: a sub-ulp step may land on rho */
-            if (step <= tol || (step < 64.0f * tol && step > 0.5f * previous)) return next;
+            if (ddG * step * step <= 2.0f * fabsf(dG) * tol) return next;
+            rho = next;
         } else { /* Newton left the bracket (or dG has the wrong sign): bisect */
-            next = 0.5f * (lo + hi);
-            step = fabsf(next - rho);
-            if (step <= tol) return next;
+            rho = 0.5f * (lo + hi);
+            if (hi - lo <= tol) return rho;
         }
-        previous = step;
-        rho = next;
     }
     return rho;
 }
 
-/* Stereographic-like angle coordinate of the direction (R, Z):
-   w = tan(a/2) / (1 + tan(a/2)), a = atan2(R, Z). It grows smoothly from 0 on
-   the axis to 1 straight backwards with dw/da in [1/4, 1/2], needs no
-   trigonometry and stays accurate past 90 degrees. */
-static float angle_coordinate(float R, float Z)
+/* Starting radius: the central guess table (linear interpolation) at the
+   angle of (R, Z - g(0)), then a first-order correction for the shift of the
+   ray origin at that radius: with a = w in front, 2 - w behind, dw/dZ = -a^2/R,
+   so moving the origin up by dg moves w by a^2 dg / R. */
+static float start_radius(const axc_model *m, float R, float Z, float inv_R, int use_shift)
 {
-    const float L = sqrtf(R * R + Z * Z);
-    const float s = (Z >= 0.0f) ? L + Z : R * R / (L - Z);
-    return R / (s + R);
-}
-
-/* Starting radius from the central guess table (linear interpolation). */
-static float guess_radius(const axc_model *m, float R, float Z)
-{
-    const float x = angle_coordinate(R, Z) * m->guess_step_inverse;
+    const float Zc = Z - (use_shift ? m->axis_shift : 0.0f);
+    const float w = axc__angle_coordinate(R, Zc);
+    const float x = w * m->guess_step_inverse;
     const int32_t i = (int32_t)x;
     if (i >= AXC_GUESS_SAMPLES - 1) return m->rho_valid;
-    const float a = x - (float)i;
-    return m->guess_rho[i] + a * (m->guess_rho[i + 1] - m->guess_rho[i]);
+    const float slope = m->guess_rho[i + 1] - m->guess_rho[i]; /* per step */
+    float rho = m->guess_rho[i] + (x - (float)i) * slope;
+    if (use_shift) {
+        const float dg = axc__radial_eval(&m->viewpoint_shift, rho, 0, 0) - m->axis_shift;
+        const float a = (Zc >= 0.0f) ? w : 2.0f - w;
+        rho += slope * m->guess_step_inverse * a * a * inv_R * dg;
+        if (!(rho > 0.0f)) rho = 0.0f;
+        if (rho > m->rho_valid) rho = m->rho_valid;
+    }
+    return rho;
 }
 
 static int project_core(const axc_model *m, float X, float Y, float Z,
@@ -86,23 +92,21 @@ static int project_core(const axc_model *m, float X, float Y, float Z,
         if (depth == 0.0f) return AXC_E_DEGENERATE;
         if (depth < 0.0f) return AXC_E_OUT_OF_FOV;
         /* Limit of rho / R for R -> 0: f(0) / (Z - g(0)); dG/drho = -depth. */
-        k = axc__radial_eval(&m->distortion, 0.0f, 0) / depth;
+        k = axc__radial_eval(&m->distortion, 0.0f, 0, 0) / depth;
         rho_R = k;
         rho_Z = 0.0f;
     } else {
         const float valid_g = use_shift ? m->valid_shift : 0.0f;
         if (R * m->valid_distortion - (Z - valid_g) * m->rho_valid > 0.0f)
             return AXC_E_OUT_OF_FOV;
-        rho = guess_radius(m, R, Z - g_axis);
-        if (use_shift) /* refine the guess with the shift at that radius */
-            rho = guess_radius(m, R, Z - axc__radial_eval(&m->viewpoint_shift, rho, 0));
-        rho = axc__solve_radius(m, R, Z, use_shift, rho);
-        k = rho / R;
+        const float inv_R = 1.0f / R;
+        rho = axc__solve_radius(m, R, Z, use_shift, start_radius(m, R, Z, inv_R, use_shift));
+        k = rho * inv_R;
         rho_R = rho_Z = 0.0f;
         if (jacobian) {
             float df, g = 0.0f, dg = 0.0f;
-            const float f = axc__radial_eval(&m->distortion, rho, &df);
-            if (use_shift) g = axc__radial_eval(&m->viewpoint_shift, rho, &dg);
+            const float f = axc__radial_eval(&m->distortion, rho, &df, 0);
+            if (use_shift) g = axc__radial_eval(&m->viewpoint_shift, rho, &dg, 0);
             const float dG = R * df - Z + g + rho * dg;
             rho_R = -f / dG;   /* implicit function theorem on G(rho; R, Z) */
             rho_Z = rho / dG;
@@ -186,7 +190,7 @@ int axc_unproject(const axc_model *model, const float pixel[2], float origin[3],
     if (err) return err;
     const float rho = sqrtf(ideal[0] * ideal[0] + ideal[1] * ideal[1]);
     if (!(rho <= model->rho_valid)) return AXC_E_OUT_OF_FOV;
-    const float f = axc__radial_eval(&model->distortion, rho, 0);
+    const float f = axc__radial_eval(&model->distortion, rho, 0, 0);
     const float inv = 1.0f / sqrtf(ideal[0] * ideal[0] + ideal[1] * ideal[1] + f * f);
     direction[0] = ideal[0] * inv;
     direction[1] = ideal[1] * inv;
@@ -194,7 +198,7 @@ int axc_unproject(const axc_model *model, const float pixel[2], float origin[3],
     if (origin) {
         origin[0] = origin[1] = 0.0f;
         origin[2] = model->central ? 0.0f
-                                   : axc__radial_eval(&model->viewpoint_shift, rho, 0);
+                                   : axc__radial_eval(&model->viewpoint_shift, rho, 0, 0);
     }
     return AXC_OK;
 }
