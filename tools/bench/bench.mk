@@ -1,0 +1,51 @@
+# tools/bench/bench.mk - `make bench`: Axcam vs OpenCV fisheye timings.
+#
+# Included at the end of the top-level Makefile (uses its STATIC_LIB, CC, CXX,
+# OPT, CSTD, SAN/SANFLAGS). Builds build/bench/axcam_bench from
+# tools/bench/bench.cpp (C++17, OpenCV via pkg-config opencv4) and
+# tests/support/fixtures.c (the fixture cameras), linked with $(STATIC_LIB),
+# then runs it. OpenCV is a dependency of the benchmark only; the runtime
+# library never sees it.
+#
+#   make bench                       build and run (about 10-20 s)
+#   make bench BENCH_ARGS="--points 262144 --reps 25"
+#   make bench-build                 build only
+#
+# Timings are printed, never checked: the target succeeds whatever the numbers.
+# SAN=1 builds go to build/bench-san (and measure the sanitizers, not the code).
+
+BENCH_DIR      := build/bench$(if $(filter 1,$(SAN)),-san,)
+BENCH_BIN      := $(BENCH_DIR)/axcam_bench
+BENCH_SRC      := tools/bench/bench.cpp
+BENCH_FIXTURES := tests/support/fixtures.c
+BENCH_ARGS     ?=
+BENCH_PKG      ?= opencv4
+# Same optimisation as the library (OPT, default -O2), single-threaded code.
+BENCH_CXXFLAGS ?= -std=c++17 $(OPT) -Wall -Wextra
+BENCH_CFLAGS   ?= $(CSTD) $(OPT) -fno-math-errno -Wall -Wextra
+
+# Recursive (=): pkg-config runs only when the benchmark is actually built.
+BENCH_CV_CFLAGS = $(shell pkg-config --cflags $(BENCH_PKG))
+BENCH_CV_LIBS   = $(shell pkg-config --libs $(BENCH_PKG))
+
+.PHONY: bench bench-build
+
+bench: $(BENCH_BIN)
+	$(BENCH_BIN) $(BENCH_ARGS)
+
+bench-build: $(BENCH_BIN)
+
+$(BENCH_DIR)/fixtures.o: $(BENCH_FIXTURES) tests/support/fixtures.h include/axcam.h
+	@mkdir -p $(dir $@)
+	$(CC) $(BENCH_CFLAGS) $(SANFLAGS) -Iinclude -Itests -c $< -o $@
+
+$(BENCH_DIR)/bench.o: $(BENCH_SRC) include/axcam.h tests/support/fixtures.h
+	@mkdir -p $(dir $@)
+	@pkg-config --exists $(BENCH_PKG) || { echo "bench: pkg-config cannot find $(BENCH_PKG) (apt-get install libopencv-dev)" >&2; exit 1; }
+	$(CXX) $(BENCH_CXXFLAGS) $(SANFLAGS) -Iinclude -Itests $(BENCH_CV_CFLAGS) -c $< -o $@
+
+# --as-needed: keep only the OpenCV libraries actually used (core, calib3d)
+# out of the long pkg-config list.
+$(BENCH_BIN): $(BENCH_DIR)/bench.o $(BENCH_DIR)/fixtures.o $(STATIC_LIB)
+	$(CXX) $(SANFLAGS) -o $@ $(BENCH_DIR)/bench.o $(BENCH_DIR)/fixtures.o $(STATIC_LIB) \
+	    -Wl,--as-needed $(BENCH_CV_LIBS) -lm
