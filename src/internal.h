@@ -4,9 +4,8 @@
 
 #include "axcam.h"
 
-/* Value of a radial function at rho and, where not NULL, its first and
-   second derivatives d/d rho. */
-float axc__radial_eval(const axc_radial *r, float rho, float *d1, float *d2);
+/* Value of a radial function at rho and, if deriv is not NULL, d/d rho. */
+float axc__radial_eval(const axc_radial *r, float rho, float *deriv);
 
 /* Ideal plane -> pixel; jacobian (d(u,v)/d(x,y), row-major 2x2) may be NULL. */
 void axc__ideal_to_pixel(const axc_model *m, float x, float y, float pixel[2],

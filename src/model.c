@@ -1,29 +1,14 @@
 /* axc_model_init: check the exact parameters, derive the float model: inverse
    stretch, valid radius (first turning point of the incidence angle) and the
-   starting-guess table that makes projection converge in two Newton steps. */
+   curvature bounds and the starting-guess table that let projection stop
+   after a single evaluation of f and g in most cases. */
 #include <math.h>
 #include <string.h>
 #include "internal.h"
 
-#define VALID_RADIUS_SCAN_STEPS 256
-#define VALID_RADIUS_BISECTIONS 32
-#define CURVATURE_SAMPLES 512
-#define CURVATURE_MARGIN 1.25f
-
-void axc_params_defaults(axc_params *p, uint32_t width, uint32_t height,
-                         double cx, double cy)
-{
-    if (!p) return;
-    memset(p, 0, sizeof *p);
-    p->image_width = width;
-    p->image_height = height;
-    p->sensor_kind = AXC_SENSOR_IDENTITY;
-    p->centre[0] = cx;
-    p->centre[1] = cy;
-    p->stretch[0] = p->stretch[3] = 1.0;
-    p->distortion.kind = AXC_RADIAL_POLY;
-    p->viewpoint_shift.kind = AXC_RADIAL_ZERO;
-}
+#define RADIUS_SCAN_STEPS 512
+#define RADIUS_BISECTIONS 32
+#define CURVATURE_MARGIN 1.5f
 
 static int convert(const double *in, float *out, int n)
 {
@@ -34,53 +19,43 @@ static int convert(const double *in, float *out, int n)
     return AXC_OK;
 }
 
-static int init_radial(axc_radial *r, const axc_radial_params *p, float rho_ref,
-                       int allow_zero)
+/* Polynomial: dense coefficients up to the highest power in the mask (in t^2
+   when the mask has even powers only). Table: the samples. Every value outside
+   those must be zero, so that nothing in the parameters is silently ignored. */
+static int init_radial(axc_radial *r, const axc_radial_params *p, float rho_ref)
 {
-    float c[AXC_RADIAL_MAX_VALUES];
+    const uint32_t mask = p->power_mask;
+    int32_t used = 0; /* value[0 .. used) may be non-zero */
     memset(r, 0, sizeof *r);
     r->kind = p->kind;
     if (p->reserved != 0) return AXC_E_BAD_RADIAL;
-    if (p->kind == AXC_RADIAL_ZERO) {
-        for (int i = 0; i < AXC_RADIAL_MAX_VALUES; ++i)
-            if (!axc__f64_is_zero(p->value[i])) return AXC_E_BAD_RADIAL;
-        return allow_zero ? AXC_OK : AXC_E_BAD_RADIAL;
-    }
     if (p->kind == AXC_RADIAL_POLY) {
-        const uint32_t mask = p->power_mask;
         if (mask == 0u || (mask >> (AXC_POLY_MAX_DEGREE + 1)) != 0u) return AXC_E_BAD_RADIAL;
-        int degree = 0, even_only = 1;
-        for (int k = 0; k < AXC_RADIAL_MAX_VALUES; ++k) {
-            const int present = k <= AXC_POLY_MAX_DEGREE && ((mask >> k) & 1u);
-            if (!present && !axc__f64_is_zero(p->value[k])) return AXC_E_BAD_RADIAL;
-            if (present) {
-                degree = k;
-                if (k & 1) even_only = 0;
-            }
-        }
-        int err = convert(p->value, c, degree + 1);
-        if (err) return err;
-        r->even_only = even_only;
-        r->count = even_only ? degree / 2 + 1 : degree + 1;
-        for (int i = 0; i < r->count; ++i) r->value[i] = c[even_only ? 2 * i : i];
+        while (mask >> used) ++used;
+        r->even_only = (mask & 0xAAAAAAAAu) == 0u;
         r->scale = 1.0f / rho_ref;
-        return AXC_OK;
-    }
-    if (p->kind == AXC_RADIAL_TABLE) {
+    } else if (p->kind == AXC_RADIAL_TABLE) {
         float span;
         if (p->count < 2 || p->count > AXC_TABLE_MAX_SAMPLES) return AXC_E_BAD_RADIAL;
+        used = p->count;
         int err = axc__f64_to_f32(p->table_rho_max, &span);
-        if (!err) err = convert(p->value, r->value, p->count);
         if (err) return err;
-        for (int i = p->count; i < AXC_RADIAL_MAX_VALUES; ++i)
-            if (!axc__f64_is_zero(p->value[i])) return AXC_E_BAD_RADIAL;
-        if (!(span > 0.0f)) return AXC_E_BAD_RADIAL;
-        r->count = p->count;
-        r->scale = (float)(p->count - 1) / span;
-        if (!(r->scale > 0.0f && r->scale < 3.0e38f)) return AXC_E_BAD_RADIAL;
-        return AXC_OK;
+        r->scale = (float)(used - 1) / span;
+        if (!(span > 0.0f && r->scale < 3.0e38f)) return AXC_E_BAD_RADIAL;
+    } else if (p->kind != AXC_RADIAL_ZERO) {
+        return AXC_E_BAD_RADIAL;
     }
-    return AXC_E_BAD_RADIAL;
+    for (int32_t i = 0; i < AXC_RADIAL_MAX_VALUES; ++i) {
+        const int present = i < used && (p->kind != AXC_RADIAL_POLY || ((mask >> i) & 1u));
+        if (!present) {
+            if (!axc__f64_is_zero(p->value[i])) return AXC_E_BAD_RADIAL;
+            continue;
+        }
+        int err = axc__f64_to_f32(p->value[i], &r->value[r->even_only ? i / 2 : i]);
+        if (err) return err;
+    }
+    r->count = r->even_only ? (used + 1) / 2 : used;
+    return AXC_OK;
 }
 
 /* Largest rho of the tabulated domain of r (or `limit` for polynomials). */
@@ -92,47 +67,42 @@ static float radial_domain(const axc_radial *r, float limit)
 }
 
 /* d/drho atan2(rho, f) has the sign of f - rho f'. */
-static float angle_growth(const axc_radial *f, float rho)
+static float angle_growth(const axc_radial *f, float rho, float *df)
 {
-    float df;
-    const float v = axc__radial_eval(f, rho, &df, 0);
-    return v - rho * df;
+    return axc__radial_eval(f, rho, df) - rho * *df;
 }
 
-static float find_valid_radius(const axc_radial *f, float limit)
+/* One pass outwards over [0, limit]: the valid radius, where the incidence
+   angle first stops growing (refined by bisection), and, up to it, bounds on
+   |f''| and |2 g' + rho g''| for the projection solver's stopping rule, from
+   difference quotients of the first derivatives, widened by a margin (a
+   table's second derivative jumps at the knots). */
+static void scan_radius(axc_model *m, float limit)
 {
-    float prev = 0.0f;
-    for (int j = 1; j <= VALID_RADIUS_SCAN_STEPS; ++j) {
-        const float rho = limit * ((float)j / (float)VALID_RADIUS_SCAN_STEPS);
-        if (!(angle_growth(f, rho) > 0.0f)) {
-            float lo = prev, hi = rho; /* growth > 0 at lo, <= 0 at hi */
-            for (int i = 0; i < VALID_RADIUS_BISECTIONS; ++i) {
+    const float h = limit / (float)RADIUS_SCAN_STEPS;
+    float fmax = 0.0f, gmax = 0.0f, df0, dg0, df1, dg1;
+    angle_growth(&m->distortion, 0.0f, &df0);
+    axc__radial_eval(&m->viewpoint_shift, 0.0f, &dg0);
+    m->rho_valid = limit;
+    for (int j = 1; j <= RADIUS_SCAN_STEPS; ++j) {
+        const float rho = h * (float)j;
+        if (!(angle_growth(&m->distortion, rho, &df1) > 0.0f)) {
+            float lo = rho - h, hi = rho; /* growth > 0 at lo, <= 0 at hi */
+            for (int i = 0; i < RADIUS_BISECTIONS; ++i) {
                 const float mid = 0.5f * (lo + hi);
-                if (angle_growth(f, mid) > 0.0f) lo = mid;
+                if (angle_growth(&m->distortion, mid, &df1) > 0.0f) lo = mid;
                 else hi = mid;
             }
-            return lo;
+            m->rho_valid = lo;
+            break;
         }
-        prev = rho;
-    }
-    return limit;
-}
-
-/* Bounds on the second derivatives the projection solver needs (its stopping
-   rule): max |f''| and max |2 g' + rho g''| on [0, rho_valid], sampled densely
-   and widened by a margin (a table's second derivative is piecewise linear
-   and jumps at the knots, so the samples just beside a knot see its extremes). */
-static void find_curvatures(axc_model *m)
-{
-    float fmax = 0.0f, gmax = 0.0f;
-    for (int j = 0; j <= CURVATURE_SAMPLES; ++j) {
-        const float rho = m->rho_valid * ((float)j / (float)CURVATURE_SAMPLES);
-        float d1, d2;
-        axc__radial_eval(&m->distortion, rho, &d1, &d2);
-        if (fabsf(d2) > fmax) fmax = fabsf(d2);
-        axc__radial_eval(&m->viewpoint_shift, rho, &d1, &d2);
-        const float gc = fabsf(2.0f * d1 + rho * d2);
+        axc__radial_eval(&m->viewpoint_shift, rho, &dg1);
+        const float fc = fabsf(df1 - df0) / h;
+        const float gc = fabsf(2.0f * dg1 + rho * (dg1 - dg0) / h);
+        if (fc > fmax) fmax = fc;
         if (gc > gmax) gmax = gc;
+        df0 = df1;
+        dg0 = dg1;
     }
     m->distortion_curvature = CURVATURE_MARGIN * fmax;
     m->shift_curvature = CURVATURE_MARGIN * gmax;
@@ -144,20 +114,14 @@ static int init_sensor(axc_model *m, const axc_params *p)
     if (!err) err = convert(p->stretch, m->stretch, 4);
     if (!err) err = convert(p->projective, m->projective, 2);
     if (err) return err;
-    if (p->reserved != 0) return AXC_E_BAD_SENSOR;
     const float *S = m->stretch;
-    const int no_projective = m->projective[0] == 0.0f && m->projective[1] == 0.0f;
-    switch (p->sensor_kind) {
-    case AXC_SENSOR_IDENTITY:
-        if (!(S[0] == 1.0f && S[1] == 0.0f && S[2] == 0.0f && S[3] == 1.0f))
-            return AXC_E_BAD_SENSOR;
-        /* fall through */
-    case AXC_SENSOR_AFFINE:
-        if (!no_projective) return AXC_E_BAD_SENSOR;
-        break;
-    case AXC_SENSOR_HOMOGRAPHY: break;
-    default: return AXC_E_BAD_SENSOR;
-    }
+    const int affine = m->projective[0] == 0.0f && m->projective[1] == 0.0f;
+    const int identity = affine && S[0] == 1.0f && S[1] == 0.0f && S[2] == 0.0f && S[3] == 1.0f;
+    if (p->reserved != 0 || p->sensor_kind < AXC_SENSOR_IDENTITY ||
+        p->sensor_kind > AXC_SENSOR_HOMOGRAPHY ||
+        (p->sensor_kind == AXC_SENSOR_IDENTITY && !identity) ||
+        (p->sensor_kind == AXC_SENSOR_AFFINE && !affine))
+        return AXC_E_BAD_SENSOR;
     /* A positive determinant keeps the camera frame right-handed. */
     const float det = S[0] * S[3] - S[1] * S[2];
     const float norm = fabsf(S[0]) + fabsf(S[1]) + fabsf(S[2]) + fabsf(S[3]);
@@ -188,28 +152,27 @@ int axc_model_init(axc_model *model, const axc_params *params)
     if (!err) err = axc__f64_to_f32(params->rho_max, &rho_max);
     if (err) return err;
     if (!(m.rho_ref > 0.0f && rho_max > 0.0f)) return AXC_E_BAD_RADIUS;
-    err = init_radial(&m.distortion, &params->distortion, m.rho_ref, 0);
-    if (!err) err = init_radial(&m.viewpoint_shift, &params->viewpoint_shift, m.rho_ref, 1);
+    if (params->distortion.kind == AXC_RADIAL_ZERO) return AXC_E_BAD_RADIAL;
+    err = init_radial(&m.distortion, &params->distortion, m.rho_ref);
+    if (!err) err = init_radial(&m.viewpoint_shift, &params->viewpoint_shift, m.rho_ref);
     if (err) return err;
 
-    if (!(axc__radial_eval(&m.distortion, 0.0f, 0, 0) > 0.0f)) return AXC_E_BAD_DISTORTION;
+    if (!(axc__radial_eval(&m.distortion, 0.0f, 0) > 0.0f)) return AXC_E_BAD_DISTORTION;
     m.central = 1;
     for (int i = 0; i < m.viewpoint_shift.count; ++i)
         if (m.viewpoint_shift.value[i] != 0.0f) m.central = 0;
 
     const float limit = radial_domain(&m.viewpoint_shift, radial_domain(&m.distortion, rho_max));
-    m.rho_valid = find_valid_radius(&m.distortion, limit);
+    scan_radius(&m, limit);
     if (!(m.rho_valid > 1e-3f * limit)) return AXC_E_BAD_RADIUS;
-    m.valid_distortion = axc__radial_eval(&m.distortion, m.rho_valid, 0, 0);
-    m.valid_shift = axc__radial_eval(&m.viewpoint_shift, m.rho_valid, 0, 0);
-    m.axis_shift = axc__radial_eval(&m.viewpoint_shift, 0.0f, 0, 0);
+    m.valid_distortion = axc__radial_eval(&m.distortion, m.rho_valid, 0);
+    m.valid_shift = axc__radial_eval(&m.viewpoint_shift, m.rho_valid, 0);
+    m.axis_shift = axc__radial_eval(&m.viewpoint_shift, 0.0f, 0);
     if (!(fabsf(m.valid_distortion) < 3e38f && fabsf(m.valid_shift) < 3e38f))
         return AXC_E_BAD_RADIUS;
     /* The homography must not reach its horizon (w = 0) inside the circle. */
     if (!(1.0f - (fabsf(m.projective[0]) + fabsf(m.projective[1])) * m.rho_valid > 0.25f))
         return AXC_E_BAD_SENSOR;
-
-    find_curvatures(&m);
 
     /* Starting-guess table: central radius at uniform steps of the angle
        coordinate w (internal.h), from the axis to the valid radius. */

@@ -37,8 +37,8 @@ float axc__solve_radius(const axc_model *m, float R, float Z, int use_shift,
     float lo = 0.0f, hi = m->rho_valid;
     for (int i = 0; i < SOLVER_MAX_ITERATIONS; ++i) {
         float df, g = 0.0f, dg = 0.0f;
-        const float f = axc__radial_eval(&m->distortion, rho, &df, 0);
-        if (use_shift) g = axc__radial_eval(&m->viewpoint_shift, rho, &dg, 0);
+        const float f = axc__radial_eval(&m->distortion, rho, &df);
+        if (use_shift) g = axc__radial_eval(&m->viewpoint_shift, rho, &dg);
         const float G = R * f - (Z - g) * rho;
         const float dG = R * df - Z + g + rho * dg;
         if (G > 0.0f) lo = rho;
@@ -70,63 +70,13 @@ static float start_radius(const axc_model *m, float R, float Z, float inv_R, int
     const float slope = m->guess_rho[i + 1] - m->guess_rho[i]; /* per step */
     float rho = m->guess_rho[i] + (x - (float)i) * slope;
     if (use_shift) {
-        const float dg = axc__radial_eval(&m->viewpoint_shift, rho, 0, 0) - m->axis_shift;
+        const float dg = axc__radial_eval(&m->viewpoint_shift, rho, 0) - m->axis_shift;
         const float a = (Zc >= 0.0f) ? w : 2.0f - w;
         rho += slope * m->guess_step_inverse * a * a * inv_R * dg;
         if (!(rho > 0.0f)) rho = 0.0f;
         if (rho > m->rho_valid) rho = m->rho_valid;
     }
     return rho;
-}
-
-static int project_core(const axc_model *m, float X, float Y, float Z,
-                        int use_shift, float pixel[2], float jacobian[6])
-{
-    const float R = sqrtf(X * X + Y * Y);
-    const float g_axis = use_shift ? m->axis_shift : 0.0f;
-    float rho = 0.0f, k, rho_R, rho_Z;
-
-    if (R == 0.0f) {
-        /* On the axis: the ray of rho = 0 (origin (0,0,g(0)), looking +z). */
-        const float depth = Z - g_axis;
-        if (depth == 0.0f) return AXC_E_DEGENERATE;
-        if (depth < 0.0f) return AXC_E_OUT_OF_FOV;
-        /* Limit of rho / R for R -> 0: f(0) / (Z - g(0)); dG/drho = -depth. */
-        k = axc__radial_eval(&m->distortion, 0.0f, 0, 0) / depth;
-        rho_R = k;
-        rho_Z = 0.0f;
-    } else {
-        const float valid_g = use_shift ? m->valid_shift : 0.0f;
-        if (R * m->valid_distortion - (Z - valid_g) * m->rho_valid > 0.0f)
-            return AXC_E_OUT_OF_FOV;
-        const float inv_R = 1.0f / R;
-        rho = axc__solve_radius(m, R, Z, use_shift, start_radius(m, R, Z, inv_R, use_shift));
-        k = rho * inv_R;
-        rho_R = rho_Z = 0.0f;
-        if (jacobian) {
-            float df, g = 0.0f, dg = 0.0f;
-            const float f = axc__radial_eval(&m->distortion, rho, &df, 0);
-            if (use_shift) g = axc__radial_eval(&m->viewpoint_shift, rho, &dg, 0);
-            const float dG = R * df - Z + g + rho * dg;
-            rho_R = -f / dG;   /* implicit function theorem on G(rho; R, Z) */
-            rho_Z = rho / dG;
-        }
-    }
-
-    float J_sensor[4];
-    axc__ideal_to_pixel(m, k * X, k * Y, pixel, jacobian ? J_sensor : 0);
-    if (jacobian) {
-        /* x = (rho/R) X: d/dX = k + cX^2 (rho_R - k), d/dZ = cX rho_Z, ... */
-        const float cx = (R > 0.0f) ? X / R : 0.0f, cy = (R > 0.0f) ? Y / R : 0.0f;
-        const float e = rho_R - k;
-        const float Jxy[6] = {k + cx * cx * e, cx * cy * e, cx * rho_Z,
-                              cx * cy * e, k + cy * cy * e, cy * rho_Z};
-        for (int r = 0; r < 2; ++r)
-            for (int c = 0; c < 3; ++c)
-                jacobian[3 * r + c] = J_sensor[2 * r] * Jxy[c] +
-                                      J_sensor[2 * r + 1] * Jxy[3 + c];
-    }
-    return AXC_OK;
 }
 
 /* Points far from the usual scale are rescaled before squaring so X^2 + Y^2
@@ -142,41 +92,70 @@ static float max_abs3(float a, float b, float c)
     return m;
 }
 
-/* Projection where the scale of P does not matter (a direction, or any point
-   for a central model). */
-static int project_homogeneous(const axc_model *m, const float P[3], float pixel[2],
-                               float jacobian[6])
+/* Point (use_shift) or direction -> pixel. */
+static int project(const axc_model *m, const float P[3], int use_shift, float pixel[2],
+                   float jacobian[6])
 {
-    const float s = max_abs3(P[0], P[1], P[2]);
-    if (s == 0.0f) return AXC_E_DEGENERATE;
-    if (s >= RESCALE_BELOW && s <= RESCALE_ABOVE)
-        return project_core(m, P[0], P[1], P[2], 0, pixel, jacobian);
-    const float k = 1.0f / s;
-    int err = project_core(m, P[0] * k, P[1] * k, P[2] * k, 0, pixel, jacobian);
-    if (!err && jacobian)
-        for (int i = 0; i < 6; ++i) jacobian[i] *= k;
-    return err;
+    if (!m || !P || !pixel) return AXC_E_ARGUMENT;
+    if (!is_finite3(P)) return AXC_E_NONFINITE_INPUT;
+    use_shift = use_shift && !m->central;
+    const float g_axis = use_shift ? m->axis_shift : 0.0f;
+    const float s = max_abs3(P[0], P[1], P[2] - g_axis);
+    /* At 1e15 m the viewpoint shift is far below float resolution: a direction. */
+    if (s > RESCALE_ABOVE) use_shift = 0;
+    /* Without the shift the scale of P does not matter. */
+    if (use_shift ? s < RESCALE_BELOW : s == 0.0f) return AXC_E_DEGENERATE;
+    const float scale = (!use_shift && (s < RESCALE_BELOW || s > RESCALE_ABOVE)) ? 1.0f / s : 1.0f;
+    const float X = P[0] * scale, Y = P[1] * scale, Z = P[2] * scale;
+    const float R = sqrtf(X * X + Y * Y);
+    float rho = 0.0f, k;
+
+    if (R == 0.0f) {
+        /* On the axis: the ray of rho = 0 (origin (0,0,g(0)), looking +z);
+           rho / R -> f(0) / (Z - g(0)). */
+        if (!(Z - g_axis > 0.0f)) return AXC_E_OUT_OF_FOV;
+        k = axc__radial_eval(&m->distortion, 0.0f, 0) / (Z - g_axis);
+    } else {
+        const float valid_g = use_shift ? m->valid_shift : 0.0f;
+        if (R * m->valid_distortion - (Z - valid_g) * m->rho_valid > 0.0f)
+            return AXC_E_OUT_OF_FOV;
+        const float inv_R = 1.0f / R;
+        rho = axc__solve_radius(m, R, Z, use_shift, start_radius(m, R, Z, inv_R, use_shift));
+        k = rho * inv_R;
+    }
+
+    float J_sensor[4];
+    axc__ideal_to_pixel(m, k * X, k * Y, pixel, jacobian ? J_sensor : 0);
+    if (jacobian) {
+        /* Implicit function theorem on G(rho; R, Z): rho_R = -f / G', rho_Z =
+           rho / G' (at R = 0 too: G' = g(0) - Z and rho_R = k). Then x = k X:
+           dx/dX = k + cX^2 (rho_R - k), dx/dY = cX cY (rho_R - k), dx/dZ = cX rho_Z. */
+        float df, g = 0.0f, dg = 0.0f;
+        const float f = axc__radial_eval(&m->distortion, rho, &df);
+        if (use_shift) g = axc__radial_eval(&m->viewpoint_shift, rho, &dg);
+        const float dG = R * df - Z + g + rho * dg;
+        const float rho_Z = rho / dG, e = -f / dG - k;
+        const float cx = (R > 0.0f) ? X / R : 0.0f, cy = (R > 0.0f) ? Y / R : 0.0f;
+        const float Jxy[6] = {k + cx * cx * e, cx * cy * e, cx * rho_Z,
+                              cx * cy * e, k + cy * cy * e, cy * rho_Z};
+        for (int r = 0; r < 2; ++r)
+            for (int c = 0; c < 3; ++c)
+                jacobian[3 * r + c] = (J_sensor[2 * r] * Jxy[c] +
+                                       J_sensor[2 * r + 1] * Jxy[3 + c]) * scale;
+    }
+    return AXC_OK;
 }
 
 int axc_project(const axc_model *model, const float point[3], float pixel[2],
                 float jacobian[6])
 {
-    if (!model || !point || !pixel) return AXC_E_ARGUMENT;
-    if (!is_finite3(point)) return AXC_E_NONFINITE_INPUT;
-    if (model->central) return project_homogeneous(model, point, pixel, jacobian);
-    const float s = max_abs3(point[0], point[1], point[2] - model->axis_shift);
-    /* At 1e15 m the viewpoint shift is far below float resolution: a direction. */
-    if (s > RESCALE_ABOVE) return project_homogeneous(model, point, pixel, jacobian);
-    if (s < RESCALE_BELOW) return AXC_E_DEGENERATE; /* at the axial ray origin */
-    return project_core(model, point[0], point[1], point[2], 1, pixel, jacobian);
+    return project(model, point, 1, pixel, jacobian);
 }
 
 int axc_project_direction(const axc_model *model, const float direction[3],
                           float pixel[2], float jacobian[6])
 {
-    if (!model || !direction || !pixel) return AXC_E_ARGUMENT;
-    if (!is_finite3(direction)) return AXC_E_NONFINITE_INPUT;
-    return project_homogeneous(model, direction, pixel, jacobian);
+    return project(model, direction, 0, pixel, jacobian);
 }
 
 int axc_unproject(const axc_model *model, const float pixel[2], float origin[3],
@@ -190,7 +169,7 @@ int axc_unproject(const axc_model *model, const float pixel[2], float origin[3],
     if (err) return err;
     const float rho = sqrtf(ideal[0] * ideal[0] + ideal[1] * ideal[1]);
     if (!(rho <= model->rho_valid)) return AXC_E_OUT_OF_FOV;
-    const float f = axc__radial_eval(&model->distortion, rho, 0, 0);
+    const float f = axc__radial_eval(&model->distortion, rho, 0);
     const float inv = 1.0f / sqrtf(ideal[0] * ideal[0] + ideal[1] * ideal[1] + f * f);
     direction[0] = ideal[0] * inv;
     direction[1] = ideal[1] * inv;
@@ -198,7 +177,7 @@ int axc_unproject(const axc_model *model, const float pixel[2], float origin[3],
     if (origin) {
         origin[0] = origin[1] = 0.0f;
         origin[2] = model->central ? 0.0f
-                                   : axc__radial_eval(&model->viewpoint_shift, rho, 0, 0);
+                                   : axc__radial_eval(&model->viewpoint_shift, rho, 0);
     }
     return AXC_OK;
 }

@@ -2,32 +2,22 @@
    uniformly sampled table with a Catmull-Rom (cubic Hermite) interpolant. */
 #include "internal.h"
 
-/* Horner's scheme for p(s) = sum v[i] s^i with p'(s) and, if d2 is not NULL,
-   p''(s) in the same pass. */
-static float horner(const float *v, int32_t n, float s, float *d1, float *d2)
+/* Horner's scheme for p(s) = sum v[i] s^i and p'(s) together. */
+static float horner(const float *v, int32_t n, float s, float *dp)
 {
-    float p = v[n - 1], d = 0.0f, dd = 0.0f;
-    if (d2) {
-        for (int32_t i = n - 2; i >= 0; --i) {
-            dd = dd * s + d;
-            d = d * s + p;
-            p = p * s + v[i];
-        }
-        *d2 = 2.0f * dd;
-    } else {
-        for (int32_t i = n - 2; i >= 0; --i) {
-            d = d * s + p;
-            p = p * s + v[i];
-        }
+    float p = v[n - 1], d = 0.0f;
+    for (int32_t i = n - 2; i >= 0; --i) {
+        d = d * s + p;
+        p = p * s + v[i];
     }
-    *d1 = d;
+    *dp = d;
     return p;
 }
 
 /* Catmull-Rom on uniform samples. The table is mirrored at rho = 0 (sample -1
    equals sample 1: an even function, flat at the centre) and extended
    linearly past its end (one-sided tangent at the last sample). */
-static float table_eval(const axc_radial *r, float rho, float *d1, float *d2)
+static float table_eval(const axc_radial *r, float rho, float *deriv)
 {
     const float *y = r->value;
     const int32_t n = r->count;
@@ -41,33 +31,23 @@ static float table_eval(const axc_radial *r, float rho, float *d1, float *d2)
     const float yp = (i + 2 < n) ? y[i + 2] : 2.0f * y1 - y0;
     const float m0 = 0.5f * (y1 - ym), m1 = 0.5f * (yp - y0);
     const float u2 = u * u, u3 = u2 * u;
-    *d1 = ((6.0f * u2 - 6.0f * u) * (y0 - y1) + (3.0f * u2 - 4.0f * u + 1.0f) * m0 +
-           (3.0f * u2 - 2.0f * u) * m1) * r->scale;
-    if (d2)
-        *d2 = ((12.0f * u - 6.0f) * (y0 - y1) + (6.0f * u - 4.0f) * m0 + (6.0f * u - 2.0f) * m1) *
-              (r->scale * r->scale);
+    *deriv = ((6.0f * u2 - 6.0f * u) * (y0 - y1) + (3.0f * u2 - 4.0f * u + 1.0f) * m0 +
+              (3.0f * u2 - 2.0f * u) * m1) * r->scale;
     return (2.0f * u3 - 3.0f * u2 + 1.0f) * y0 + (u3 - 2.0f * u2 + u) * m0 +
            (-2.0f * u3 + 3.0f * u2) * y1 + (u3 - u2) * m1;
 }
 
-float axc__radial_eval(const axc_radial *r, float rho, float *d1, float *d2)
+float axc__radial_eval(const axc_radial *r, float rho, float *deriv)
 {
-    float value = 0.0f, d = 0.0f, dd = 0.0f;
+    float value = 0.0f, d = 0.0f;
     if (r->kind == AXC_RADIAL_POLY) {
-        const float t = rho * r->scale, k2 = r->scale * r->scale;
-        if (r->even_only) { /* f(t) = p(t^2): f' = 2t p', f'' = 2p' + 4t^2 p'' */
-            value = horner(r->value, r->count, t * t, &d, d2 ? &dd : 0);
-            dd = (2.0f * d + 4.0f * t * t * dd) * k2;
-            d *= 2.0f * t * r->scale;
-        } else {
-            value = horner(r->value, r->count, t, &d, d2 ? &dd : 0);
-            dd *= k2;
-            d *= r->scale;
-        }
+        const float t = rho * r->scale;
+        value = horner(r->value, r->count, r->even_only ? t * t : t, &d);
+        if (r->even_only) d *= 2.0f * t; /* f(t) = p(t^2): f' = 2t p'(t^2) */
+        d *= r->scale;
     } else if (r->kind == AXC_RADIAL_TABLE) {
-        value = table_eval(r, rho, &d, d2 ? &dd : 0);
+        value = table_eval(r, rho, &d);
     }
-    if (d1) *d1 = d;
-    if (d2) *d2 = dd;
+    if (deriv) *deriv = d;
     return value;
 }

@@ -1,0 +1,141 @@
+/* Parameter file decoder: structure, CRC, and every value finite and
+   float-representable (docs/parameter-file.md). The meaning is checked by
+   axc_model_init. */
+#include <string.h>
+#include "param_format.h"
+
+static uint32_t get_u16(const unsigned char *p) { return (uint32_t)p[0] | (uint32_t)p[1] << 8; }
+static uint32_t get_u32(const unsigned char *p)
+{
+    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
+}
+/* Reads n float64 values, each checked finite and float-representable. */
+static int get_f64s(const unsigned char *p, double *out, int n)
+{
+    for (int i = 0; i < n; ++i) {
+        uint64_t b = 0;
+        float unused;
+        for (int j = 7; j >= 0; --j) b = b << 8 | p[8 * i + j];
+        memcpy(&out[i], &b, sizeof b);
+        int err = axc__f64_to_f32(out[i], &unused);
+        if (err) return err;
+    }
+    return AXC_OK;
+}
+
+static int decode_radial(axc_radial_params *r, const unsigned char *b, uint32_t n)
+{
+    memset(r, 0, sizeof *r);
+    if (n < 8) return AXC_E_BAD_RECORD;
+    r->kind = (int32_t)get_u32(b);
+    if (r->kind == AXC_RADIAL_ZERO) {
+        return (n == 8 && get_u32(b + 4) == 0u) ? AXC_OK : AXC_E_BAD_RECORD;
+    }
+    if (r->kind == AXC_RADIAL_POLY) {
+        double c[AXC_POLY_MAX_DEGREE + 1];
+        r->power_mask = get_u32(b + 4);
+        if (r->power_mask == 0u || (r->power_mask >> (AXC_POLY_MAX_DEGREE + 1)) != 0u)
+            return AXC_E_BAD_RADIAL;
+        const int count = axc__popcount(r->power_mask);
+        if (n != 8u + 8u * (uint32_t)count) return AXC_E_BAD_RECORD;
+        int err = get_f64s(b + 8, c, count);
+        if (err) return err;
+        for (int k = 0, i = 0; k <= AXC_POLY_MAX_DEGREE; ++k)
+            if ((r->power_mask >> k) & 1u) r->value[k] = c[i++];
+        return AXC_OK;
+    }
+    if (r->kind == AXC_RADIAL_TABLE) {
+        const uint32_t count = get_u32(b + 4);
+        if (count < 2u || count > AXC_TABLE_MAX_SAMPLES) return AXC_E_BAD_RADIAL;
+        if (n != 16u + 8u * count) return AXC_E_BAD_RECORD;
+        r->count = (int32_t)count;
+        int err = get_f64s(b + 8, &r->table_rho_max, 1);
+        if (!err) err = get_f64s(b + 16, r->value, (int)count);
+        return err;
+    }
+    return AXC_E_BAD_RADIAL;
+}
+
+static int decode_record(axc_params *out, uint32_t type, const unsigned char *b, uint32_t n)
+{
+    switch (type) {
+    case REC_IMAGE:
+        if (n != IMAGE_BODY) return AXC_E_BAD_RECORD;
+        out->image_width = get_u32(b);
+        out->image_height = get_u32(b + 4);
+        return AXC_OK;
+    case REC_SENSOR: {
+        double v[8];
+        if (n != SENSOR_BODY || get_u32(b + 4) != 0u) return AXC_E_BAD_RECORD;
+        out->sensor_kind = (int32_t)get_u32(b);
+        int err = get_f64s(b + 8, v, 8);
+        if (err) return err;
+        memcpy(out->centre, v, sizeof out->centre);
+        memcpy(out->stretch, v + 2, sizeof out->stretch);
+        memcpy(out->projective, v + 6, sizeof out->projective);
+        return AXC_OK;
+    }
+    case REC_RADII: {
+        double v[2];
+        if (n != RADII_BODY) return AXC_E_BAD_RECORD;
+        int err = get_f64s(b, v, 2);
+        out->rho_ref = v[0];
+        out->rho_max = v[1];
+        return err;
+    }
+    case REC_DISTORTION: return decode_radial(&out->distortion, b, n);
+    case REC_VIEWPOINT_SHIFT: return decode_radial(&out->viewpoint_shift, b, n);
+    default: return AXC_E_UNKNOWN_RECORD;
+    }
+}
+
+int axc_params_decode(axc_params *params, const void *buf, size_t size)
+{
+    const unsigned char *p = (const unsigned char *)buf;
+    axc_params out;
+    int seen[REC_COUNT] = {0};
+    if (!params || !buf) return AXC_E_ARGUMENT;
+    if (size < sizeof axc__magic) return AXC_E_TRUNCATED;
+    if (memcmp(p, axc__magic, sizeof axc__magic) != 0) return AXC_E_BAD_MAGIC;
+    if (size < HEADER_SIZE + CRC_SIZE) return AXC_E_TRUNCATED;
+    if (get_u16(p + 8) != FORMAT_MAJOR) return AXC_E_VERSION;
+    const uint32_t length = get_u32(p + 12);
+    if (length > AXC_FILE_MAX_SIZE) return AXC_E_OVERSIZED;
+    if (length < HEADER_SIZE + CRC_SIZE) return AXC_E_BAD_RECORD;
+    if (size < length) return AXC_E_TRUNCATED;
+    if (size > length) return AXC_E_TRAILING_DATA;
+    if (axc_crc32(0, p, length - CRC_SIZE) != get_u32(p + length - CRC_SIZE))
+        return AXC_E_CRC;
+
+    memset(&out, 0, sizeof out);
+    out.viewpoint_shift.kind = AXC_RADIAL_ZERO; /* absent record: central */
+    const uint32_t end = length - CRC_SIZE;
+    for (uint32_t off = HEADER_SIZE; off < end;) {
+        if (end - off < RECORD_HEADER_SIZE) return AXC_E_BAD_RECORD;
+        const uint32_t type = get_u16(p + off), flags = get_u16(p + off + 2);
+        const uint32_t n = get_u32(p + off + 4);
+        off += RECORD_HEADER_SIZE;
+        if (n > end - off) return AXC_E_BAD_RECORD;
+        if (type > 0u && type < REC_COUNT) {
+            if (seen[type]++) return AXC_E_DUPLICATE_RECORD;
+            int err = decode_record(&out, type, p + off, n);
+            if (err) return err;
+        } else if (!(flags & FLAG_OPTIONAL)) {
+            return AXC_E_UNKNOWN_RECORD;
+        }
+        off += n;
+    }
+    for (int t = REC_IMAGE; t <= REC_DISTORTION; ++t)
+        if (!seen[t]) return AXC_E_MISSING_RECORD;
+    *params = out;
+    return AXC_OK;
+}
+
+int axc_model_load(axc_model *model, const void *buf, size_t size)
+{
+    axc_params params;
+    if (!model) return AXC_E_ARGUMENT;
+    int err = axc_params_decode(&params, buf, size);
+    return err ? err : axc_model_init(model, &params);
+}
+
