@@ -159,8 +159,8 @@ static void test_radial_functions_match_reference(void **state)
             const double fref = ref_radial(&p.distortion, p.rho_ref, rho, &dref);
             const double gref = ref_radial(&p.viewpoint_shift, p.rho_ref, rho, &gref_d);
             float df, dg;
-            const float f = axc__radial_eval(&m.distortion, (float)rho, &df, 0);
-            const float g = axc__radial_eval(&m.viewpoint_shift, (float)rho, &dg, 0);
+            const float f = axc__radial_eval(&m.distortion, (float)rho, &df);
+            const float g = axc__radial_eval(&m.viewpoint_shift, (float)rho, &dg);
             worst_f = fmax(worst_f, fabs(f - fref));
             worst_df = fmax(worst_df, fabs(df - dref));
             worst_g = fmax(worst_g, fabs(g - gref));
@@ -181,19 +181,19 @@ static void test_table_interpolant_properties(void **state)
     for (int i = 0; i < p.distortion.count - 1; ++i) {
         /* passes through the samples */
         float d;
-        const float f = axc__radial_eval(&m.distortion, (float)(i * h), &d, 0);
+        const float f = axc__radial_eval(&m.distortion, (float)(i * h), &d);
         assert_below(fabs(f - p.distortion.value[i]), 1e-4 * fabs(p.distortion.value[0]));
         /* continuous slope across the knots */
         float dl, dr;
         if (i > 0) {
-            axc__radial_eval(&m.distortion, (float)(i * h - 1e-3), &dl, 0);
-            axc__radial_eval(&m.distortion, (float)(i * h + 1e-3), &dr, 0);
+            axc__radial_eval(&m.distortion, (float)(i * h - 1e-3), &dl);
+            axc__radial_eval(&m.distortion, (float)(i * h + 1e-3), &dr);
             assert_below(fabs(dl - dr), 1e-4);
         }
     }
     /* even at the centre: zero slope */
     float d0;
-    axc__radial_eval(&m.distortion, 0.0f, &d0, 0);
+    axc__radial_eval(&m.distortion, 0.0f, &d0);
     assert_below(fabs(d0), 1e-6);
 }
 
