@@ -103,6 +103,8 @@ AXC_API const char *axc_version_string(void);
 #define AXC_E_OUT_OF_FOV      (-3)  /* outside the valid radius / behind the camera */
 #define AXC_E_DEGENERATE      (-4)  /* point at the ray origin: no direction */
 #define AXC_E_BUFFER_TOO_SMALL (-5) /* caller's buffer is smaller than needed */
+#define AXC_E_RESULT_RANGE    (-6)  /* result overflows a float (e.g. the Jacobian
+                                       at the very edge of the field of view) */
 /* parameters */
 #define AXC_E_BAD_SENSOR      (-10) /* unknown sensor kind, singular or inconsistent transform */
 #define AXC_E_BAD_RADIAL      (-11) /* unknown radial kind, bad count, mask or table span */
@@ -217,7 +219,9 @@ AXC_API int axc_model_init(axc_model *model, const axc_params *params);
    (Tezaur eq. (11), corrected) with a bracketed Newton iteration.
    jacobian: NULL, or 6 floats receiving d(u,v)/d(X,Y,Z) row-major.
    Returns AXC_OK, AXC_E_OUT_OF_FOV (not seen by the lens, incl. behind it),
-   AXC_E_DEGENERATE (point at the axial ray origin), AXC_E_NONFINITE_INPUT.
+   AXC_E_DEGENERATE (point at the axial ray origin: closer than 1e-15 m to
+   (0, 0, g(0)) for a non-central model, exactly there for a central one),
+   AXC_E_NONFINITE_INPUT, AXC_E_RESULT_RANGE.
    On error pixel (and jacobian) are left untouched. */
 AXC_API int axc_project(const axc_model *model, const float point[3],
                         float pixel[2], float jacobian[6]);

@@ -20,6 +20,7 @@ const char *axc_strerror(int code)
     case AXC_E_OUT_OF_FOV: return "outside the field of view (valid image radius)";
     case AXC_E_DEGENERATE: return "point coincides with the ray origin: no direction";
     case AXC_E_BUFFER_TOO_SMALL: return "buffer too small";
+    case AXC_E_RESULT_RANGE: return "result overflows a float (infinite Jacobian at the edge of view?)";
     case AXC_E_BAD_SENSOR: return "sensor transform unknown, singular or inconsistent with its kind";
     case AXC_E_BAD_RADIAL: return "radial function unknown, or bad power mask, count or table span";
     case AXC_E_BAD_DISTORTION: return "distortion f(0) must be positive (axis looks forward)";

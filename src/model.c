@@ -157,7 +157,8 @@ int axc_model_init(axc_model *model, const axc_params *params)
     if (!err) err = init_radial(&m.viewpoint_shift, &params->viewpoint_shift, m.rho_ref);
     if (err) return err;
 
-    if (!(axc__radial_eval(&m.distortion, 0.0f, 0) > 0.0f)) return AXC_E_BAD_DISTORTION;
+    const float f0 = axc__radial_eval(&m.distortion, 0.0f, 0);
+    if (!(f0 > 0.0f)) return AXC_E_BAD_DISTORTION;
     m.central = 1;
     for (int i = 0; i < m.viewpoint_shift.count; ++i)
         if (m.viewpoint_shift.value[i] != 0.0f) m.central = 0;
@@ -165,6 +166,9 @@ int axc_model_init(axc_model *model, const axc_params *params)
     const float limit = radial_domain(&m.viewpoint_shift, radial_domain(&m.distortion, rho_max));
     scan_radius(&m, limit);
     if (!(m.rho_valid > 1e-3f * limit)) return AXC_E_BAD_RADIUS;
+    /* theta ~ rho / f(0) near the axis: a tiny f(0) against the valid radius is
+       no lens (and would overflow the solver's scales). */
+    if (!(f0 >= 1e-3f * m.rho_valid)) return AXC_E_BAD_DISTORTION;
     m.valid_distortion = axc__radial_eval(&m.distortion, m.rho_valid, 0);
     m.valid_shift = axc__radial_eval(&m.viewpoint_shift, m.rho_valid, 0);
     m.axis_shift = axc__radial_eval(&m.viewpoint_shift, 0.0f, 0);
@@ -179,6 +183,7 @@ int axc_model_init(axc_model *model, const axc_params *params)
     const float w_max = axc__angle_coordinate(m.rho_valid, m.valid_distortion);
     m.guess_step = w_max / (float)(AXC_GUESS_SAMPLES - 1);
     m.guess_step_inverse = 1.0f / m.guess_step;
+    if (!(m.guess_step_inverse < 3e38f)) return AXC_E_BAD_RADIUS;
     m.guess_rho[0] = 0.0f;
     m.guess_rho[AXC_GUESS_SAMPLES - 1] = m.rho_valid;
     for (int i = 1; i < AXC_GUESS_SAMPLES - 1; ++i) {

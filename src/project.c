@@ -25,6 +25,11 @@ static int is_finite3(const float v[3])
 
 
 
+static int is_finite2(const float v[2])
+{
+    return (v[0] - v[0]) + (v[1] - v[1]) == 0.0f;
+}
+
 float axc__solve_radius(const axc_model *m, float R, float Z, int use_shift,
                         float rho)
 {
@@ -65,8 +70,8 @@ static float start_radius(const axc_model *m, float R, float Z, float inv_R, int
     const float Zc = Z - (use_shift ? m->axis_shift : 0.0f);
     const float w = axc__angle_coordinate(R, Zc);
     const float x = w * m->guess_step_inverse;
+    if (!(x < (float)(AXC_GUESS_SAMPLES - 1))) return m->rho_valid; /* also NaN */
     const int32_t i = (int32_t)x;
-    if (i >= AXC_GUESS_SAMPLES - 1) return m->rho_valid;
     const float slope = m->guess_rho[i + 1] - m->guess_rho[i]; /* per step */
     float rho = m->guess_rho[i] + (x - (float)i) * slope;
     if (use_shift) {
@@ -124,8 +129,9 @@ static int project(const axc_model *m, const float P[3], int use_shift, float pi
         k = rho * inv_R;
     }
 
-    float J_sensor[4];
-    axc__ideal_to_pixel(m, k * X, k * Y, pixel, jacobian ? J_sensor : 0);
+    float J_sensor[4], uv[2], J[6];
+    axc__ideal_to_pixel(m, (R > 0.0f) ? k * X : 0.0f, (R > 0.0f) ? k * Y : 0.0f, uv, J_sensor);
+    if (!is_finite2(uv)) return AXC_E_RESULT_RANGE;
     if (jacobian) {
         /* Implicit function theorem on G(rho; R, Z): rho_R = -f / G', rho_Z =
            rho / G' (at R = 0 too: G' = g(0) - Z and rho_R = k). Then x = k X:
@@ -140,9 +146,13 @@ static int project(const axc_model *m, const float P[3], int use_shift, float pi
                               cx * cy * e, k + cy * cy * e, cy * rho_Z};
         for (int r = 0; r < 2; ++r)
             for (int c = 0; c < 3; ++c)
-                jacobian[3 * r + c] = (J_sensor[2 * r] * Jxy[c] +
-                                       J_sensor[2 * r + 1] * Jxy[3 + c]) * scale;
+                J[3 * r + c] = (J_sensor[2 * r] * Jxy[c] + J_sensor[2 * r + 1] * Jxy[3 + c]) * scale;
+        /* Infinite at the very edge of the field of view, where dtheta/drho = 0. */
+        if (!is_finite3(J) || !is_finite3(J + 3)) return AXC_E_RESULT_RANGE;
+        for (int i = 0; i < 6; ++i) jacobian[i] = J[i];
     }
+    pixel[0] = uv[0];
+    pixel[1] = uv[1];
     return AXC_OK;
 }
 
@@ -163,8 +173,7 @@ int axc_unproject(const axc_model *model, const float pixel[2], float origin[3],
 {
     float ideal[2];
     if (!model || !pixel || !direction) return AXC_E_ARGUMENT;
-    if (!((pixel[0] - pixel[0]) + (pixel[1] - pixel[1]) == 0.0f))
-        return AXC_E_NONFINITE_INPUT;
+    if (!is_finite2(pixel)) return AXC_E_NONFINITE_INPUT;
     int err = axc__pixel_to_ideal(model, pixel[0], pixel[1], ideal);
     if (err) return err;
     const float rho = sqrtf(ideal[0] * ideal[0] + ideal[1] * ideal[1]);

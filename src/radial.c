@@ -21,10 +21,9 @@ static float table_eval(const axc_radial *r, float rho, float *deriv)
 {
     const float *y = r->value;
     const int32_t n = r->count;
-    float x = rho * r->scale;
-    int32_t i = (int32_t)x;
-    if (i > n - 2) i = n - 2;
-    if (i < 0) i = 0;
+    const float x = rho * r->scale;
+    /* clamp before converting: a float -> int conversion out of range is UB */
+    const int32_t i = (x < 1.0f) ? 0 : (x < (float)(n - 2)) ? (int32_t)x : n - 2;
     const float u = x - (float)i;
     const float y0 = y[i], y1 = y[i + 1];
     const float ym = (i > 0) ? y[i - 1] : y[1];

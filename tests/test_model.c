@@ -21,7 +21,7 @@ static void test_version_and_errors(void **state)
     assert_string_equal(axc_version_string(), "0.1.0");
     /* every code has its own text */
     const int codes[] = {AXC_OK, AXC_E_ARGUMENT, AXC_E_NONFINITE_INPUT, AXC_E_OUT_OF_FOV,
-                         AXC_E_DEGENERATE, AXC_E_BUFFER_TOO_SMALL, AXC_E_BAD_SENSOR,
+                         AXC_E_DEGENERATE, AXC_E_BUFFER_TOO_SMALL, AXC_E_RESULT_RANGE, AXC_E_BAD_SENSOR,
                          AXC_E_BAD_RADIAL, AXC_E_BAD_DISTORTION, AXC_E_BAD_RADIUS,
                          AXC_E_BAD_IMAGE_SIZE, AXC_E_NONFINITE_PARAM, AXC_E_PARAM_RANGE,
                          AXC_E_TRUNCATED, AXC_E_BAD_MAGIC, AXC_E_VERSION, AXC_E_OVERSIZED,
@@ -131,6 +131,9 @@ static void test_parameter_checks(void **state)
     EXPECT(p.viewpoint_shift.value[0] = 1e60, AXC_E_BAD_RADIAL);    /* outside the mask */
     EXPECT((p.viewpoint_shift.kind = AXC_RADIAL_ZERO), AXC_E_BAD_RADIAL); /* values left */
     EXPECT((p.viewpoint_shift.value[2] = 1e300), AXC_E_PARAM_RANGE);
+    EXPECT((p.distortion.power_mask = 1u, p.distortion.value[2] = p.distortion.value[4] =
+            p.distortion.value[6] = p.distortion.value[8] = p.distortion.value[10] = 0,
+            p.distortion.value[0] = 0.5), AXC_E_BAD_DISTORTION); /* f(0) = 0.5 px: no lens */
     /* turning point at the very centre: no valid radius */
     EXPECT((p.distortion.value[2] = 1e12), AXC_E_BAD_RADIUS);
 #undef EXPECT
@@ -231,6 +234,17 @@ static void test_valid_radius_turning_point(void **state)
     assert_ok(axc_project_direction(&m, in, pix, NULL));
     const float out[3] = {(float)sin(1.001 * a), 0, (float)cos(1.001 * a)};
     assert_err(axc_project_direction(&m, out, pix, NULL), AXC_E_OUT_OF_FOV);
+    /* at the edge itself d theta / d rho = 0: the Jacobian may be unbounded,
+       but a success never comes with a non-finite value */
+    for (int i = -20; i <= 20; ++i) {
+        const double b = a * (1 + i * 1e-7);
+        const float edge[3] = {(float)sin(b), 0, (float)cos(b)};
+        float J[6];
+        const int rc = axc_project_direction(&m, edge, pix, J);
+        assert_true(rc == AXC_OK || rc == AXC_E_OUT_OF_FOV || rc == AXC_E_RESULT_RANGE);
+        if (rc == AXC_OK)
+            for (int k = 0; k < 6; ++k) assert_true(isfinite(J[k]));
+    }
 }
 
 static void test_special_points(void **state)
