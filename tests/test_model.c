@@ -97,7 +97,7 @@ static void test_parameter_checks(void **state)
 {
     (void)state;
     axc_model m;
-    axc_params p;
+    axc_params p = fixture(FIXTURE_CENTRAL6);
 #define EXPECT(mutation, code) \
     do { p = fixture(FIXTURE_NONCENTRAL185); mutation; assert_err(axc_model_init(&m, &p), code); } while (0)
     assert_err(axc_model_init(NULL, &p), AXC_E_ARGUMENT);

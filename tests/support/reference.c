@@ -28,11 +28,17 @@ double ref_radial(const axc_radial_params *r, double rho_ref, double rho, double
 {
     double v = 0, dv = 0;
     if (r->kind == AXC_RADIAL_POLY) {
+        /* power by power in the raw radius (not Horner, not normalised) */
+        double ref_k = 1, rho_k = 1, rho_km1 = 0; /* rho_ref^k, rho^k, rho^(k-1) */
         for (int k = 0; k <= AXC_POLY_MAX_DEGREE; ++k) {
-            if (!((r->power_mask >> k) & 1u)) continue;
-            const double ck = r->value[k] / pow(rho_ref, k); /* raw-radius coefficient */
-            v += ck * pow(rho, k);
-            if (k > 0) dv += k * ck * pow(rho, k - 1);
+            if ((r->power_mask >> k) & 1u) {
+                const double ck = r->value[k] / ref_k; /* raw-radius coefficient */
+                v += ck * rho_k;
+                dv += k * ck * rho_km1;
+            }
+            ref_k *= rho_ref;
+            rho_km1 = rho_k;
+            rho_k *= rho;
         }
     } else if (r->kind == AXC_RADIAL_TABLE) {
         v = catmull_rom(r, rho, &dv);

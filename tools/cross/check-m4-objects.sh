@@ -2,12 +2,15 @@
 # check-m4-objects.sh - size report and embedded-safety checks for the
 # Cortex-M4F objects of the Axcam runtime core.
 #
-# usage: check-m4-objects.sh [-m LIBM_A] [-b TEXT_BUDGET] [-B] OBJECT...
+# usage: check-m4-objects.sh [-m LIBM_A] [-k "SYMBOLS"] [-b TEXT_BUDGET] [-B] OBJECT...
 #   -m LIBM_A       newlib's libm.a for this multilib: any of its functions
 #                   referenced by the objects (other than sqrtf, fabsf) fails
-#   -b TEXT_BUDGET  bytes of .text (+ .rodata) the core may use (report)
+#   -k "SYMBOLS"    device footprint: the .text a firmware using only these
+#                   functions links (ld -r --gc-sections -u SYMBOL...)
+#   -b TEXT_BUDGET  .text bytes allowed for the footprint (or, without -k,
+#                   for all objects together)
 #   -B              make going over TEXT_BUDGET a failure (default: warning)
-# environment: NM, SIZE (default arm-none-eabi-nm, arm-none-eabi-size)
+# environment: NM, SIZE, LD (default arm-none-eabi-nm, -size, -ld)
 #
 # Fails (exit 1) when an object
 #   - references a soft-float double helper (__aeabi_dadd, __aeabi_f2d,
@@ -24,16 +27,19 @@ export LC_ALL
 
 NM=${NM:-arm-none-eabi-nm}
 SIZE=${SIZE:-arm-none-eabi-size}
+LD=${LD:-arm-none-eabi-ld}
 LIBM=
+KEEP=
 BUDGET=
 ENFORCE=0
 
-while getopts m:b:B opt; do
+while getopts m:k:b:B opt; do
     case $opt in
         m) LIBM=$OPTARG ;;
+        k) KEEP=$OPTARG ;;
         b) BUDGET=$OPTARG ;;
         B) ENFORCE=1 ;;
-        *) echo "usage: $0 [-m libm.a] [-b text_budget] [-B] object..." >&2; exit 2 ;;
+        *) echo "usage: $0 [-m libm.a] [-k symbols] [-b text_budget] [-B] object..." >&2; exit 2 ;;
     esac
 done
 shift $((OPTIND - 1))
@@ -49,9 +55,9 @@ for o in "$@"; do
     fi
 done
 
-tmp=${TMPDIR:-/tmp}/check-m4.$$
-mkdir -p "$tmp" || exit 2
-trap 'rm -rf "$tmp"' EXIT INT TERM
+tmp=$(mktemp -d "${TMPDIR:-/tmp}/check-m4.XXXXXX") || exit 2
+trap 'rm -rf "$tmp"' EXIT
+trap 'exit 130' INT TERM
 
 status=0
 fail() {
@@ -82,15 +88,42 @@ awk -F'|' '{ t += $1; r += $2; d += $3; b += $4 }
 read -r tot_text tot_ro tot_data tot_bss < "$tmp/total"
 echo "total: .text=$tot_text .rodata=$tot_ro (flash $((tot_text + tot_ro))) .data=$tot_data .bss=$tot_bss"
 
+budget_what="all core objects"
+budget_text=$tot_text
+if [ -n "$KEEP" ]; then
+    echo
+    echo "== device footprint: $KEEP (ld -r --gc-sections)"
+    uflags=
+    for sym in $KEEP; do uflags="$uflags -u $sym"; done
+    # shellcheck disable=SC2086
+    if "$LD" -r --gc-sections $uflags -o "$tmp/footprint.o" "$@"; then
+        for sym in $KEEP; do
+            "$NM" -g --defined-only "$tmp/footprint.o" | awk '{ print $3 }' | grep -qx "$sym" ||
+                echo "WARNING: $sym is not defined by the core objects"
+        done
+        "$SIZE" -A "$tmp/footprint.o" | awk '
+            $1 ~ /^\.text/   { t += $2; if ($2 > 0) printf "  %-36s %6d\n", $1, $2 }
+            $1 ~ /^\.rodata/ { r += $2; if ($2 > 0) printf "  %-36s %6d\n", $1, $2 }
+            $1 ~ /^\.data/   { d += $2 }
+            $1 ~ /^\.bss/    { b += $2 }
+            END { printf "footprint: .text=%d .rodata=%d (flash %d) .data=%d .bss=%d\n", t, r, t + r, d, b;
+                  print t > "'"$tmp/fptext"'" }'
+        read -r budget_text < "$tmp/fptext"
+        budget_what="the device footprint"
+    else
+        echo "WARNING: could not link the footprint; budget applies to all objects"
+    fi
+fi
+
 if [ -n "$BUDGET" ]; then
-    if [ "$tot_text" -gt "$BUDGET" ]; then
+    if [ "$budget_text" -gt "$BUDGET" ]; then
         if [ "$ENFORCE" -eq 1 ]; then
-            fail ".text total $tot_text bytes is over the budget of $BUDGET bytes"
+            fail ".text of $budget_what is $budget_text bytes, over the budget of $BUDGET bytes"
         else
-            echo "WARNING: .text total $tot_text bytes is over the budget of $BUDGET bytes"
+            echo "WARNING: .text of $budget_what is $budget_text bytes, over the budget of $BUDGET bytes"
         fi
     else
-        echo "ok: .text total $tot_text bytes is within the budget of $BUDGET bytes"
+        echo "ok: .text of $budget_what is $budget_text bytes, within the budget of $BUDGET bytes"
     fi
 fi
 
@@ -133,7 +166,7 @@ echo "== undefined symbols"
 for o in "$@"; do
     "$NM" -u "$o" | awk '{ print $NF }' | sort -u > "$tmp/undef"
     ext=$(comm -23 "$tmp/undef" "$tmp/defined" | tr '\n' ' ')
-    echo "$o: ${ext:-(none outside the core)}"
+    echo "$o: ${ext:-(no external references)}"
 
     dbl=$(grep -E '^(__aeabi_(d[a-z0-9]*|[a-z0-9]*2d|c[a-z]*dcmp[a-z0-9]*|cdrcmp[a-z0-9]*)|__[a-z]*df[a-z]*[0-9]*)$' "$tmp/undef" | tr '\n' ' ')
     [ -n "$dbl" ] && fail "$o calls soft-float double helpers: $dbl"
