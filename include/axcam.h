@@ -192,10 +192,10 @@ typedef struct axc_model {
     uint32_t image_height;
     int32_t  sensor_kind;
     int32_t  central;           /* 1 if g == 0 */
-    float    centre[2];
-    float    stretch[4];
-    float    stretch_inverse[4];
+    float    centre[2];         /* centre, stretch, projective: as in axc_params, */
+    float    stretch[4];        /* in this order, contiguous */
     float    projective[2];
+    float    stretch_inverse[4];
     float    rho_ref;
     float    rho_valid;         /* usable radius (see section 1) */
     float    valid_distortion;  /* f(rho_valid) */

@@ -3,6 +3,7 @@
    curvature bounds and the starting-guess table that let projection stop
    after a single evaluation of f and g in most cases. */
 #include <math.h>
+#include <stddef.h>
 #include <string.h>
 #include "internal.h"
 
@@ -108,11 +109,15 @@ static void scan_radius(axc_model *m, float limit)
     m->shift_curvature = CURVATURE_MARGIN * gmax;
 }
 
+/* centre, stretch and projective are converted as one array of 8 values. */
+typedef char sensor_params_contiguous[(offsetof(axc_params, projective) ==
+                                       offsetof(axc_params, centre) + 6 * sizeof(double) &&
+                                       offsetof(axc_model, projective) ==
+                                       offsetof(axc_model, centre) + 6 * sizeof(float)) ? 1 : -1];
+
 static int init_sensor(axc_model *m, const axc_params *p)
 {
-    int err = convert(p->centre, m->centre, 2);
-    if (!err) err = convert(p->stretch, m->stretch, 4);
-    if (!err) err = convert(p->projective, m->projective, 2);
+    int err = convert(p->centre, m->centre, 8);
     if (err) return err;
     const float *S = m->stretch;
     const int affine = m->projective[0] == 0.0f && m->projective[1] == 0.0f;

@@ -64,17 +64,10 @@ static int decode_record(axc_params *out, uint32_t type, const unsigned char *b,
         out->image_width = get_u32(b);
         out->image_height = get_u32(b + 4);
         return AXC_OK;
-    case REC_SENSOR: {
-        double v[8];
+    case REC_SENSOR: /* centre, stretch, projective: contiguous (see model.c) */
         if (n != SENSOR_BODY || get_u32(b + 4) != 0u) return AXC_E_BAD_RECORD;
         out->sensor_kind = (int32_t)get_u32(b);
-        int err = get_f64s(b + 8, v, 8);
-        if (err) return err;
-        memcpy(out->centre, v, sizeof out->centre);
-        memcpy(out->stretch, v + 2, sizeof out->stretch);
-        memcpy(out->projective, v + 6, sizeof out->projective);
-        return AXC_OK;
-    }
+        return get_f64s(b + 8, out->centre, 8);
     case REC_RADII: {
         double v[2];
         if (n != RADII_BODY) return AXC_E_BAD_RECORD;
