@@ -31,6 +31,14 @@ static double pixel_distance(const double a[2], const float b[2])
     return hypot(a[0] - b[0], a[1] - b[1]);
 }
 
+/* A fixture camera as exact parameters, float model and double reference. */
+static void load_fixture(int which, axc_params *p, axc_model *m, ref_model *ref)
+{
+    fixture_params(which, p);
+    assert_ok(axc_model_init(m, p));
+    ref_init(ref, p);
+}
+
 /* Every check for one pixel of the image circle. */
 static void check_pixel(const axc_model *m, const ref_model *ref, double u, double v, stats *s)
 {
@@ -84,9 +92,7 @@ static void run_fixture(int which)
     axc_model m;
     ref_model ref;
     stats s = {0, 0, 0, 0, 0};
-    fixture_params(which, &p);
-    assert_ok(axc_model_init(&m, &p));
-    ref_init(&ref, &p);
+    load_fixture(which, &p, &m, &ref);
     /* the float valid radius is the reference's, to float precision */
     assert_below(fabs(m.rho_valid - ref.rho_valid), 1e-4 * ref.rho_valid);
 
@@ -123,9 +129,7 @@ static void check_jacobians(int which)
     axc_params p;
     axc_model m;
     ref_model ref;
-    fixture_params(which, &p);
-    assert_ok(axc_model_init(&m, &p));
-    ref_init(&ref, &p);
+    load_fixture(which, &p, &m, &ref);
     double worst = 0;
     for (int i = 0; i < 400; ++i) {
         /* directions spread over the field of view, depths 0.2 .. 20 m */
@@ -175,9 +179,7 @@ static void test_on_axis(void **state)
         axc_params p;
         axc_model m;
         ref_model ref;
-        fixture_params(w, &p);
-        assert_ok(axc_model_init(&m, &p));
-        ref_init(&ref, &p);
+        load_fixture(w, &p, &m, &ref);
         const float P[3] = {0.0f, 0.0f, 2.0f};
         float pix[2], J[6];
         assert_ok(axc_project(&m, P, pix, J));
