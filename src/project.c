@@ -104,10 +104,14 @@ static int project(const axc_model *m, const float P[3], int use_shift, float pi
     if (!m || !P || !pixel) return AXC_E_ARGUMENT;
     if (!is_finite3(P)) return AXC_E_NONFINITE_INPUT;
     use_shift = use_shift && !m->central;
-    const float g_axis = use_shift ? m->axis_shift : 0.0f;
-    const float s = max_abs3(P[0], P[1], P[2] - g_axis);
+    float g_axis = use_shift ? m->axis_shift : 0.0f;
+    float s = max_abs3(P[0], P[1], P[2] - g_axis);
     /* At 1e15 m the viewpoint shift is far below float resolution: a direction. */
-    if (s > RESCALE_ABOVE) use_shift = 0;
+    if (s > RESCALE_ABOVE) {
+        use_shift = 0;
+        g_axis = 0.0f;
+        s = max_abs3(P[0], P[1], P[2]);
+    }
     /* Without the shift the scale of P does not matter. */
     if (use_shift ? s < RESCALE_BELOW : s == 0.0f) return AXC_E_DEGENERATE;
     const float scale = (!use_shift && (s < RESCALE_BELOW || s > RESCALE_ABOVE)) ? 1.0f / s : 1.0f;
