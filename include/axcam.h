@@ -210,8 +210,9 @@ typedef struct axc_model {
     float    guess_rho[AXC_GUESS_SAMPLES]; /* central rho at w = i * guess_step */
 } axc_model;
 
-/* Checks the parameters and derives the float model. Error codes: the
-   parameter group (AXC_E_BAD_*, AXC_E_NONFINITE_PARAM, AXC_E_PARAM_RANGE). */
+/* Checks the parameters and derives the float model, in place. Error codes:
+   the parameter group (AXC_E_BAD_*, AXC_E_NONFINITE_PARAM, AXC_E_PARAM_RANGE);
+   on error *model is all zero (and every projection call on it fails). */
 AXC_API int axc_model_init(axc_model *model, const axc_params *params);
 
 /* ---- Projection ------------------------------------------------------- */

@@ -140,62 +140,69 @@ static int init_sensor(axc_model *m, const axc_params *p)
     return AXC_OK;
 }
 
-int axc_model_init(axc_model *model, const axc_params *params)
+/* Fills *m (zeroed by the caller) in place, so no second model sits on the
+   stack of a small device. */
+static int build_model(axc_model *m, const axc_params *params)
 {
-    axc_model m;
     float rho_max;
-    if (!model || !params) return AXC_E_ARGUMENT;
-    memset(&m, 0, sizeof m);
     if (params->image_width < 1u || params->image_width > AXC_MAX_IMAGE_SIZE ||
         params->image_height < 1u || params->image_height > AXC_MAX_IMAGE_SIZE)
         return AXC_E_BAD_IMAGE_SIZE;
-    m.image_width = params->image_width;
-    m.image_height = params->image_height;
+    m->image_width = params->image_width;
+    m->image_height = params->image_height;
 
-    int err = init_sensor(&m, params);
-    if (!err) err = axc__f64_to_f32(params->rho_ref, &m.rho_ref);
+    int err = init_sensor(m, params);
+    if (!err) err = axc__f64_to_f32(params->rho_ref, &m->rho_ref);
     if (!err) err = axc__f64_to_f32(params->rho_max, &rho_max);
     if (err) return err;
-    if (!(m.rho_ref > 0.0f && rho_max > 0.0f)) return AXC_E_BAD_RADIUS;
+    if (!(m->rho_ref > 0.0f && rho_max > 0.0f)) return AXC_E_BAD_RADIUS;
     if (params->distortion.kind == AXC_RADIAL_ZERO) return AXC_E_BAD_RADIAL;
-    err = init_radial(&m.distortion, &params->distortion, m.rho_ref);
-    if (!err) err = init_radial(&m.viewpoint_shift, &params->viewpoint_shift, m.rho_ref);
+    err = init_radial(&m->distortion, &params->distortion, m->rho_ref);
+    if (!err) err = init_radial(&m->viewpoint_shift, &params->viewpoint_shift, m->rho_ref);
     if (err) return err;
 
-    const float f0 = axc__radial_eval(&m.distortion, 0.0f, 0);
+    const float f0 = axc__radial_eval(&m->distortion, 0.0f, 0);
     if (!(f0 > 0.0f)) return AXC_E_BAD_DISTORTION;
-    m.central = 1;
-    for (int i = 0; i < m.viewpoint_shift.count; ++i)
-        if (m.viewpoint_shift.value[i] != 0.0f) m.central = 0;
+    m->central = 1;
+    for (int i = 0; i < m->viewpoint_shift.count; ++i)
+        if (m->viewpoint_shift.value[i] != 0.0f) m->central = 0;
 
-    const float limit = radial_domain(&m.viewpoint_shift, radial_domain(&m.distortion, rho_max));
-    scan_radius(&m, limit);
-    if (!(m.rho_valid > 1e-3f * limit)) return AXC_E_BAD_RADIUS;
+    const float limit = radial_domain(&m->viewpoint_shift, radial_domain(&m->distortion, rho_max));
+    scan_radius(m, limit);
+    if (!(m->rho_valid > 1e-3f * limit)) return AXC_E_BAD_RADIUS;
     /* theta ~ rho / f(0) near the axis: a tiny f(0) against the valid radius is
        no lens (and would overflow the solver's scales). */
-    if (!(f0 >= 1e-3f * m.rho_valid)) return AXC_E_BAD_DISTORTION;
-    m.valid_distortion = axc__radial_eval(&m.distortion, m.rho_valid, 0);
-    m.valid_shift = axc__radial_eval(&m.viewpoint_shift, m.rho_valid, 0);
-    m.axis_shift = axc__radial_eval(&m.viewpoint_shift, 0.0f, 0);
-    if (!(fabsf(m.valid_distortion) < 3e38f && fabsf(m.valid_shift) < 3e38f))
+    if (!(f0 >= 1e-3f * m->rho_valid)) return AXC_E_BAD_DISTORTION;
+    m->valid_distortion = axc__radial_eval(&m->distortion, m->rho_valid, 0);
+    m->valid_shift = axc__radial_eval(&m->viewpoint_shift, m->rho_valid, 0);
+    m->axis_shift = axc__radial_eval(&m->viewpoint_shift, 0.0f, 0);
+    if (!(fabsf(m->valid_distortion) < 3e38f && fabsf(m->valid_shift) < 3e38f))
         return AXC_E_BAD_RADIUS;
     /* The homography must not reach its horizon (w = 0) inside the circle. */
-    if (!(1.0f - (fabsf(m.projective[0]) + fabsf(m.projective[1])) * m.rho_valid > 0.25f))
+    if (!(1.0f - (fabsf(m->projective[0]) + fabsf(m->projective[1])) * m->rho_valid > 0.25f))
         return AXC_E_BAD_SENSOR;
 
     /* Starting-guess table: central radius at uniform steps of the angle
        coordinate w (internal.h), from the axis to the valid radius. */
-    const float w_max = axc__angle_coordinate(m.rho_valid, m.valid_distortion);
-    m.guess_step = w_max / (float)(AXC_GUESS_SAMPLES - 1);
-    m.guess_step_inverse = 1.0f / m.guess_step;
-    if (!(m.guess_step_inverse < 3e38f)) return AXC_E_BAD_RADIUS;
-    m.guess_rho[0] = 0.0f;
-    m.guess_rho[AXC_GUESS_SAMPLES - 1] = m.rho_valid;
+    const float w_max = axc__angle_coordinate(m->rho_valid, m->valid_distortion);
+    m->guess_step = w_max / (float)(AXC_GUESS_SAMPLES - 1);
+    m->guess_step_inverse = 1.0f / m->guess_step;
+    if (!(m->guess_step_inverse < 3e38f)) return AXC_E_BAD_RADIUS;
+    m->guess_rho[0] = 0.0f;
+    m->guess_rho[AXC_GUESS_SAMPLES - 1] = m->rho_valid;
     for (int i = 1; i < AXC_GUESS_SAMPLES - 1; ++i) {
-        const float w = (float)i * m.guess_step;
+        const float w = (float)i * m->guess_step;
         const float R = (w <= 1.0f) ? w : 2.0f - w;
-        m.guess_rho[i] = axc__solve_radius(&m, R, 1.0f - w, 0, m.guess_rho[i - 1]);
+        m->guess_rho[i] = axc__solve_radius(m, R, 1.0f - w, 0, m->guess_rho[i - 1]);
     }
-    *model = m;
     return AXC_OK;
+}
+
+int axc_model_init(axc_model *model, const axc_params *params)
+{
+    if (!model || !params) return AXC_E_ARGUMENT;
+    memset(model, 0, sizeof *model);
+    const int err = build_model(model, params);
+    if (err) memset(model, 0, sizeof *model); /* never half a model */
+    return err;
 }

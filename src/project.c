@@ -101,7 +101,7 @@ static float max_abs3(float a, float b, float c)
 static int project(const axc_model *m, const float P[3], int use_shift, float pixel[2],
                    float jacobian[6])
 {
-    if (!m || !P || !pixel) return AXC_E_ARGUMENT;
+    if (!m || !P || !pixel || !(m->rho_valid > 0.0f)) return AXC_E_ARGUMENT; /* not a model */
     if (!is_finite3(P)) return AXC_E_NONFINITE_INPUT;
     use_shift = use_shift && !m->central;
     float g_axis = use_shift ? m->axis_shift : 0.0f;
@@ -176,7 +176,7 @@ int axc_unproject(const axc_model *model, const float pixel[2], float origin[3],
                   float direction[3])
 {
     float ideal[2];
-    if (!model || !pixel || !direction) return AXC_E_ARGUMENT;
+    if (!model || !pixel || !direction || !(model->rho_valid > 0.0f)) return AXC_E_ARGUMENT;
     if (!is_finite2(pixel)) return AXC_E_NONFINITE_INPUT;
     int err = axc__pixel_to_ideal(model, pixel[0], pixel[1], ideal);
     if (err) return err;
@@ -197,7 +197,7 @@ int axc_unproject(const axc_model *model, const float pixel[2], float origin[3],
 
 int axc_field_of_view(const axc_model *model, float *sin_max, float *cos_max)
 {
-    if (!model || !sin_max || !cos_max) return AXC_E_ARGUMENT;
+    if (!model || !sin_max || !cos_max || !(model->rho_valid > 0.0f)) return AXC_E_ARGUMENT;
     const float r = model->rho_valid, f = model->valid_distortion;
     const float inv = 1.0f / sqrtf(r * r + f * f);
     *sin_max = r * inv;

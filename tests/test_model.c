@@ -101,6 +101,19 @@ static void test_parameter_checks(void **state)
 #define EXPECT(mutation, code) \
     do { p = fixture(FIXTURE_NONCENTRAL185); mutation; assert_err(axc_model_init(&m, &p), code); } while (0)
     assert_err(axc_model_init(NULL, &p), AXC_E_ARGUMENT);
+    /* a failed init leaves a zeroed model that every call refuses */
+    p.rho_ref = NAN;
+    assert_err(axc_model_init(&m, &p), AXC_E_NONFINITE_PARAM);
+    {
+        static const axc_model zero;
+        const float P[3] = {0.1f, 0.2f, 1.0f}, uv[2] = {1, 1};
+        float pix[2], o[3], d[3], sn, cs;
+        assert_memory_equal(&m, &zero, sizeof m);
+        assert_err(axc_project(&m, P, pix, NULL), AXC_E_ARGUMENT);
+        assert_err(axc_project_direction(&m, P, pix, NULL), AXC_E_ARGUMENT);
+        assert_err(axc_unproject(&m, uv, o, d), AXC_E_ARGUMENT);
+        assert_err(axc_field_of_view(&m, &sn, &cs), AXC_E_ARGUMENT);
+    }
     assert_err(axc_model_init(&m, NULL), AXC_E_ARGUMENT);
     EXPECT(p.image_width = 0, AXC_E_BAD_IMAGE_SIZE);
     EXPECT(p.image_height = 70000, AXC_E_BAD_IMAGE_SIZE);
