@@ -107,9 +107,12 @@ AXC_API const char *axc_version_string(void);
                                        at the very edge of the field of view) */
 /* parameters */
 #define AXC_E_BAD_SENSOR      (-10) /* unknown sensor kind, singular or inconsistent transform */
-#define AXC_E_BAD_RADIAL      (-11) /* unknown radial kind, bad count, mask or table span */
-#define AXC_E_BAD_DISTORTION  (-12) /* f(0) <= 0: the axis does not look forward */
-#define AXC_E_BAD_RADIUS      (-13) /* rho_ref or rho_max not positive, or no valid radius */
+#define AXC_E_BAD_RADIAL      (-11) /* unknown radial kind, bad count, mask or table
+                                       span; |g| above AXC_MAX_SHIFT */
+#define AXC_E_BAD_DISTORTION  (-12) /* f(0) <= 0 (the axis does not look forward),
+                                       f(0) < 1e-3 rho_valid, |f| > AXC_MAX_DISTORTION */
+#define AXC_E_BAD_RADIUS      (-13) /* rho_ref or rho_max not positive, rho_max above
+                                       AXC_MAX_RADIUS, or a valid radius under 1 px */
 #define AXC_E_BAD_IMAGE_SIZE  (-14) /* width or height 0 or above AXC_MAX_IMAGE_SIZE */
 #define AXC_E_NONFINITE_PARAM (-15) /* NaN or infinity in a parameter */
 #define AXC_E_PARAM_RANGE     (-16) /* finite, but does not fit a float */
@@ -136,6 +139,11 @@ AXC_API const char *axc_strerror(int code);
 #define AXC_GUESS_SAMPLES     64   /* projection starting-guess table */
 #define AXC_MAX_IMAGE_SIZE    65535
 #define AXC_FILE_MAX_SIZE     65536
+/* Ranges that keep every intermediate of projection inside float's range
+   (15x the largest image; a focal length of 100 million px; 1 km of shift). */
+#define AXC_MAX_RADIUS        1e6f   /* rho_max, ideal-plane px */
+#define AXC_MAX_DISTORTION    1e8f   /* |f(rho)| on [0, rho_valid], px */
+#define AXC_MAX_SHIFT         1e3f   /* |g(rho)| on [0, rho_valid], m */
 
 /* ---- Kinds ------------------------------------------------------------ */
 #define AXC_SENSOR_IDENTITY   1    /* centre only */

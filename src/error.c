@@ -22,9 +22,9 @@ const char *axc_strerror(int code)
     case AXC_E_BUFFER_TOO_SMALL: return "buffer too small";
     case AXC_E_RESULT_RANGE: return "result overflows a float (infinite Jacobian at the edge of view?)";
     case AXC_E_BAD_SENSOR: return "sensor transform unknown, singular or inconsistent with its kind";
-    case AXC_E_BAD_RADIAL: return "radial function unknown, or bad power mask, count or table span";
-    case AXC_E_BAD_DISTORTION: return "distortion f(0) must be positive (axis looks forward)";
-    case AXC_E_BAD_RADIUS: return "rho_ref / rho_max not positive, or no valid image radius";
+    case AXC_E_BAD_RADIAL: return "radial function unknown, bad power mask, count or table span, or |g| too large";
+    case AXC_E_BAD_DISTORTION: return "distortion f must be positive at the centre, not tiny, and bounded";
+    case AXC_E_BAD_RADIUS: return "rho_ref / rho_max out of range, or valid image radius under 1 px";
     case AXC_E_BAD_IMAGE_SIZE: return "image width or height is 0 or too large";
     case AXC_E_NONFINITE_PARAM: return "a parameter is NaN or infinite";
     case AXC_E_PARAM_RANGE: return "a parameter does not fit in a float";

@@ -74,20 +74,26 @@ static float angle_growth(const axc_radial *f, float rho, float *df)
 }
 
 /* One pass outwards over [0, limit]: the valid radius, where the incidence
-   angle first stops growing (refined by bisection), and, up to it, bounds on
+   angle first stops growing (refined by bisection); up to it, bounds on
    |f''| and |2 g' + rho g''| for the projection solver's stopping rule, from
    difference quotients of the first derivatives, widened by a margin (a
-   table's second derivative jumps at the knots). */
-static void scan_radius(axc_model *m, float limit)
+   table's second derivative jumps at the knots); and the check that f and g
+   stay within AXC_MAX_DISTORTION and AXC_MAX_SHIFT, so that no float in
+   projection can overflow. */
+static int scan_radius(axc_model *m, float limit)
 {
     const float h = limit / (float)RADIUS_SCAN_STEPS;
     float fmax = 0.0f, gmax = 0.0f, df0, dg0, df1, dg1;
-    angle_growth(&m->distortion, 0.0f, &df0);
+    axc__radial_eval(&m->distortion, 0.0f, &df0);
     axc__radial_eval(&m->viewpoint_shift, 0.0f, &dg0);
     m->rho_valid = limit;
     for (int j = 1; j <= RADIUS_SCAN_STEPS; ++j) {
         const float rho = h * (float)j;
-        if (!(angle_growth(&m->distortion, rho, &df1) > 0.0f)) {
+        const float f = axc__radial_eval(&m->distortion, rho, &df1);
+        const float g = axc__radial_eval(&m->viewpoint_shift, rho, &dg1);
+        if (!(fabsf(f) <= AXC_MAX_DISTORTION)) return AXC_E_BAD_DISTORTION;
+        if (!(fabsf(g) <= AXC_MAX_SHIFT)) return AXC_E_BAD_RADIAL;
+        if (!(f - rho * df1 > 0.0f)) {
             float lo = rho - h, hi = rho; /* growth > 0 at lo, <= 0 at hi */
             for (int i = 0; i < RADIUS_BISECTIONS; ++i) {
                 const float mid = 0.5f * (lo + hi);
@@ -97,7 +103,6 @@ static void scan_radius(axc_model *m, float limit)
             m->rho_valid = lo;
             break;
         }
-        axc__radial_eval(&m->viewpoint_shift, rho, &dg1);
         const float fc = fabsf(df1 - df0) / h;
         const float gc = fabsf(2.0f * dg1 + rho * (dg1 - dg0) / h);
         if (fc > fmax) fmax = fc;
@@ -107,13 +112,8 @@ static void scan_radius(axc_model *m, float limit)
     }
     m->distortion_curvature = CURVATURE_MARGIN * fmax;
     m->shift_curvature = CURVATURE_MARGIN * gmax;
+    return AXC_OK;
 }
-
-/* centre, stretch and projective are converted as one array of 8 values. */
-typedef char sensor_params_contiguous[(offsetof(axc_params, projective) ==
-                                       offsetof(axc_params, centre) + 6 * sizeof(double) &&
-                                       offsetof(axc_model, projective) ==
-                                       offsetof(axc_model, centre) + 6 * sizeof(float)) ? 1 : -1];
 
 static int init_sensor(axc_model *m, const axc_params *p)
 {
@@ -155,7 +155,8 @@ static int build_model(axc_model *m, const axc_params *params)
     if (!err) err = axc__f64_to_f32(params->rho_ref, &m->rho_ref);
     if (!err) err = axc__f64_to_f32(params->rho_max, &rho_max);
     if (err) return err;
-    if (!(m->rho_ref > 0.0f && rho_max > 0.0f)) return AXC_E_BAD_RADIUS;
+    if (!(m->rho_ref > 0.0f && rho_max > 0.0f && rho_max <= AXC_MAX_RADIUS))
+        return AXC_E_BAD_RADIUS;
     if (params->distortion.kind == AXC_RADIAL_ZERO) return AXC_E_BAD_RADIAL;
     err = init_radial(&m->distortion, &params->distortion, m->rho_ref);
     if (!err) err = init_radial(&m->viewpoint_shift, &params->viewpoint_shift, m->rho_ref);
@@ -168,8 +169,9 @@ static int build_model(axc_model *m, const axc_params *params)
         if (m->viewpoint_shift.value[i] != 0.0f) m->central = 0;
 
     const float limit = radial_domain(&m->viewpoint_shift, radial_domain(&m->distortion, rho_max));
-    scan_radius(m, limit);
-    if (!(m->rho_valid > 1e-3f * limit)) return AXC_E_BAD_RADIUS;
+    err = scan_radius(m, limit);
+    if (err) return err;
+    if (!(m->rho_valid >= 1.0f && m->rho_valid > 1e-3f * limit)) return AXC_E_BAD_RADIUS;
     /* theta ~ rho / f(0) near the axis: a tiny f(0) against the valid radius is
        no lens (and would overflow the solver's scales). */
     if (!(f0 >= 1e-3f * m->rho_valid)) return AXC_E_BAD_DISTORTION;

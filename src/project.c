@@ -198,7 +198,7 @@ int axc_unproject(const axc_model *model, const float pixel[2], float origin[3],
 int axc_field_of_view(const axc_model *model, float *sin_max, float *cos_max)
 {
     if (!model || !sin_max || !cos_max || !(model->rho_valid > 0.0f)) return AXC_E_ARGUMENT;
-    const float r = model->rho_valid, f = model->valid_distortion;
+    const float r = model->rho_valid, f = model->valid_distortion; /* both < 1e9 */
     const float inv = 1.0f / sqrtf(r * r + f * f);
     *sin_max = r * inv;
     *cos_max = f * inv;

@@ -37,23 +37,24 @@ static void load(axc_model *m, const unsigned char *file, size_t size)
     assert_ok(axc_model_load(m, file, size));
 }
 
-/* w * guess_step_inverse beyond int range: the cast was undefined. */
+/* Huge f(0) and g: w * guess_step_inverse went beyond int range, and the
+   cast was undefined. Such a lens is now refused (|f| > AXC_MAX_DISTORTION). */
 static void test_guess_index_overflow(void **state)
 {
     (void)state;
     axc_model m;
-    load(&m, finding_guess_index_overflow, sizeof finding_guess_index_overflow);
-    check_project(&m, 1, 0, 0, 0);
-    check_project(&m, 1, 0, 0, 1);
+    assert_err(axc_model_load(&m, finding_guess_index_overflow, sizeof finding_guess_index_overflow),
+               AXC_E_BAD_DISTORTION);
 }
 
-/* f(0) = 4.6e-41 px: x^2 + y^2 + f^2 underflowed; now refused as no lens. */
+/* f(0) = 4.6e-41 px: x^2 + y^2 + f^2 underflowed. Refused now: the incidence
+   angle turns back within a pixel of the centre (no valid radius). */
 static void test_tiny_f0_refused(void **state)
 {
     (void)state;
     axc_model m;
     assert_err(axc_model_load(&m, finding_unproject_tiny_f0, sizeof finding_unproject_tiny_f0),
-               AXC_E_BAD_DISTORTION);
+               AXC_E_BAD_RADIUS);
 }
 
 /* dG/drho = 0 at the valid radius: the Jacobian is unbounded there. */
@@ -63,35 +64,62 @@ static void test_jacobian_at_turning_point(void **state)
     axc_model m;
     load(&m, finding_fov_edge_jacobian, sizeof finding_fov_edge_jacobian);
     check_project(&m, 0.677f, 0, 0.734f, 0);
-    /* this one's table has f(0) = 2e-41 px: refused now, as no lens */
+    /* this one's table spans 1.8e22 px with f(0) = 2e-41 px: refused now */
     assert_err(axc_model_load(&m, finding_flat_f_jacobian, sizeof finding_flat_f_jacobian),
-               AXC_E_BAD_DISTORTION);
+               AXC_E_BAD_RADIAL);
 }
 
-/* On the axis with f(0) = 1e38: k = f(0)/Z overflowed and k * 0 was NaN. */
+/* On the axis with f(0) = 1e38: k = f(0)/Z overflowed and k * 0 was NaN.
+   Refused now; on a sane model the axis gives the centre exactly. */
 static void test_axis_overflow(void **state)
 {
     (void)state;
     axc_model m;
-    load(&m, finding_axis_overflow, sizeof finding_axis_overflow);
+    assert_err(axc_model_load(&m, finding_axis_overflow, sizeof finding_axis_overflow),
+               AXC_E_BAD_DISTORTION);
+    axc_params p;
+    fixture_params(FIXTURE_CENTRAL6, &p);
+    assert_ok(axc_model_init(&m, &p));
     float pix[2];
-    const float P[3] = {0, 0, 0.01f};
-    assert_ok(axc_project(&m, P, pix, NULL)); /* the centre, exactly */
+    const float P[3] = {0, 0, 1e-30f};
+    assert_ok(axc_project(&m, P, pix, NULL));
     assert_true(pix[0] == m.centre[0] && pix[1] == m.centre[1]);
-    check_project(&m, 0, 0, 0.01f, 0);
+    check_project(&m, 0, 0, 1e-30f, 0);
     check_project(&m, 0.0076f, -1e-30f, 7.6e34f, 0);
 }
 
-/* g(0) = -6e31 m: the point (0, 0, 0) counted as a direction but kept g(0). */
+/* g(0) = -6e31 m: the point (0, 0, 0) counted as a direction but kept g(0).
+   Refused now (|g| > AXC_MAX_SHIFT); the far-point path is checked on a lens
+   with a large but allowed g(0). */
 static void test_huge_axis_shift(void **state)
 {
     (void)state;
     axc_model m;
-    load(&m, finding_huge_axis_shift_jacobian, sizeof finding_huge_axis_shift_jacobian);
+    assert_err(axc_model_load(&m, finding_huge_axis_shift_jacobian,
+                              sizeof finding_huge_axis_shift_jacobian),
+               AXC_E_BAD_RADIAL);
+    axc_params p;
+    fixture_params(FIXTURE_NONCENTRAL185, &p);
+    p.viewpoint_shift.power_mask |= 1u;
+    p.viewpoint_shift.value[0] = -900.0; /* g(0) = -900 m */
+    assert_ok(axc_model_init(&m, &p));
     float pix[2], J[6];
-    const float zero[3] = {0, 0, 0};
-    assert_err(axc_project(&m, zero, pix, J), AXC_E_DEGENERATE);
-    check_project(&m, 0, 0, 1, 0);
+    const float origin[3] = {0, 0, -900.0f}, zero[3] = {0, 0, 0};
+    assert_err(axc_project(&m, origin, pix, J), AXC_E_DEGENERATE);
+    assert_ok(axc_project(&m, zero, pix, J)); /* on the axis, 900 m ahead of the origin */
+    assert_true(all_finite(pix, 2) && all_finite(J, 6));
+    check_project(&m, 0, 0, 2e15f, 0);
+    check_project(&m, 3e15f, 0, 0, 0);
+}
+
+/* A table spanning 3e-36 px: f at the valid radius overflowed f^2 in
+   axc_field_of_view. Refused now. */
+static void test_fov_overflow(void **state)
+{
+    (void)state;
+    axc_model m;
+    assert_err(axc_model_load(&m, finding_fov_overflow, sizeof finding_fov_overflow),
+               AXC_E_BAD_DISTORTION);
 }
 
 /* Points of 1e-40 on any model: 1/s overflowed and NaN reached a table index. */
@@ -115,7 +143,8 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_guess_index_overflow), cmocka_unit_test(test_tiny_f0_refused),
         cmocka_unit_test(test_jacobian_at_turning_point), cmocka_unit_test(test_axis_overflow),
-        cmocka_unit_test(test_huge_axis_shift), cmocka_unit_test(test_subnormal_points),
+        cmocka_unit_test(test_huge_axis_shift), cmocka_unit_test(test_fov_overflow),
+        cmocka_unit_test(test_subnormal_points),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

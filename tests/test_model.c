@@ -130,6 +130,10 @@ static void test_parameter_checks(void **state)
     EXPECT(p.centre[1] = 1e300, AXC_E_PARAM_RANGE);
     EXPECT(p.rho_ref = 0, AXC_E_BAD_RADIUS);
     EXPECT(p.rho_max = -5, AXC_E_BAD_RADIUS);
+    EXPECT(p.rho_max = 2e6, AXC_E_BAD_RADIUS);                      /* > AXC_MAX_RADIUS */
+    EXPECT((p.rho_max = 0.5), AXC_E_BAD_RADIUS);                    /* under a pixel */
+    EXPECT((p.distortion.value[0] = 2e8), AXC_E_BAD_DISTORTION);    /* > AXC_MAX_DISTORTION */
+    EXPECT((p.viewpoint_shift.value[2] = 5e3), AXC_E_BAD_RADIAL);   /* > AXC_MAX_SHIFT */
     EXPECT(p.rho_ref = NAN, AXC_E_NONFINITE_PARAM);
     EXPECT(p.distortion.kind = AXC_RADIAL_ZERO, AXC_E_BAD_RADIAL);
     EXPECT(p.distortion.kind = 9, AXC_E_BAD_RADIAL);
