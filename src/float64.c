@@ -1,5 +1,7 @@
 /* float64 -> float32 by integer arithmetic, so that loading a parameter file
-   on a single-precision FPU (Cortex-M4F) needs no soft-double library. */
+   on a single-precision FPU (Cortex-M4F) needs no soft-double library.
+   Values below float's normal range (|x| < 2^-126, ~1.2e-38) become signed
+   zero: the runtime never needs subnormal parameters. */
 #include <string.h>
 #include "internal.h"
 
@@ -8,35 +10,18 @@ int axc__f64_to_f32(double value, float *out)
     uint64_t b;
     memcpy(&b, &value, sizeof b);
     const uint32_t sign = (uint32_t)(b >> 63) << 31;
-    const int32_t exponent = (int32_t)((b >> 52) & 0x7FFu);
-    const uint64_t mantissa = b & 0xFFFFFFFFFFFFFull;
-    uint32_t bits;
-
-    if (exponent == 0x7FF) return AXC_E_NONFINITE_PARAM;
-    if (exponent == 0) {
-        bits = sign; /* zero or a double subnormal: far below float's range */
-    } else {
-        const uint64_t m = mantissa | (1ull << 52);      /* 53 significant bits */
-        const int32_t e = exponent - 1023 + 127;          /* float biased exponent */
-        /* Normal floats keep 24 bits (shift 29); subnormals keep fewer. */
-        const int32_t shift = (e >= 1) ? 29 : 29 + 1 - e;
-        uint64_t keep = 0;
-        if (shift < 64) {
-            const uint64_t rest = m & ((1ull << shift) - 1u);
-            const uint64_t half = 1ull << (shift - 1);
-            keep = m >> shift;
-            if (rest > half || (rest == half && (keep & 1u))) ++keep; /* to even */
-        }
-        if (e >= 1) {
-            int32_t fe = e;
-            if (keep == (1ull << 24)) { keep >>= 1; ++fe; }
-            if (fe >= 255) return AXC_E_PARAM_RANGE;
-            bits = sign | ((uint32_t)fe << 23) | ((uint32_t)keep & 0x7FFFFFu);
-        } else {
-            /* keep <= 2^23; 2^23 carries into the smallest normal exponent. */
-            bits = sign | (uint32_t)keep;
-        }
-    }
+    const int32_t e = (int32_t)((b >> 52) & 0x7FFu) - 1023 + 127; /* float exponent */
+    /* 24 significant bits kept of 53, rounded to nearest even */
+    const uint64_t m = (b & 0xFFFFFFFFFFFFFull) | (1ull << 52);
+    const uint64_t rest = m & 0x1FFFFFFFu, half = 0x10000000u;
+    uint32_t keep = (uint32_t)(m >> 29);
+    if (e == 0x7FF - 1023 + 127) return AXC_E_NONFINITE_PARAM;
+    if (rest > half || (rest == half && (keep & 1u))) ++keep;
+    /* a carry out of 24 bits is exactly the next power of two */
+    const int32_t fe = e + (keep >> 24);
+    uint32_t bits = sign | ((uint32_t)fe << 23) | (keep & 0x7FFFFFu);
+    if (fe >= 255) return AXC_E_PARAM_RANGE;
+    if (e < 1) bits = sign; /* below float's normal range: signed zero */
     memcpy(out, &bits, sizeof *out);
     return AXC_OK;
 }

@@ -20,7 +20,7 @@ float axc__solve_radius(const axc_model *m, float R, float Z, int use_shift,
                         float rho);
 
 /* float64 bit pattern -> float, round to nearest even; values below float's
-   normal range become subnormal or zero. AXC_E_NONFINITE_PARAM for NaN/inf,
+   normal range become signed zero. AXC_E_NONFINITE_PARAM for NaN/inf,
    AXC_E_PARAM_RANGE if the magnitude overflows a float. */
 int axc__f64_to_f32(double value, float *out);
 

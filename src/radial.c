@@ -14,9 +14,10 @@ static float horner(const float *v, int32_t n, float s, float *dp)
     return p;
 }
 
-/* Catmull-Rom on uniform samples. The table is mirrored at rho = 0 (sample -1
-   equals sample 1: an even function, flat at the centre) and extended
-   linearly past its end (one-sided tangent at the last sample). */
+/* Catmull-Rom on uniform samples: on segment i, with u in [0, 1] and
+   tangents (y[i+1] - y[i-1]) / 2, the cubic ((a u + b) u + c) u + d. The table
+   is mirrored at rho = 0 (sample -1 equals sample 1: an even function, flat at
+   the centre) and extended linearly past its end (sample n = 2 y[n-1] - y[n-2]). */
 static float table_eval(const axc_radial *r, float rho, float *deriv)
 {
     const float *y = r->value;
@@ -25,15 +26,13 @@ static float table_eval(const axc_radial *r, float rho, float *deriv)
     /* clamp before converting: a float -> int conversion out of range is UB */
     const int32_t i = (x < 1.0f) ? 0 : (x < (float)(n - 2)) ? (int32_t)x : n - 2;
     const float u = x - (float)i;
-    const float y0 = y[i], y1 = y[i + 1];
-    const float ym = (i > 0) ? y[i - 1] : y[1];
-    const float yp = (i + 2 < n) ? y[i + 2] : 2.0f * y1 - y0;
-    const float m0 = 0.5f * (y1 - ym), m1 = 0.5f * (yp - y0);
-    const float u2 = u * u, u3 = u2 * u;
-    *deriv = ((6.0f * u2 - 6.0f * u) * (y0 - y1) + (3.0f * u2 - 4.0f * u + 1.0f) * m0 +
-              (3.0f * u2 - 2.0f * u) * m1) * r->scale;
-    return (2.0f * u3 - 3.0f * u2 + 1.0f) * y0 + (u3 - 2.0f * u2 + u) * m0 +
-           (-2.0f * u3 + 3.0f * u2) * y1 + (u3 - u2) * m1;
+    const float p0 = (i > 0) ? y[i - 1] : y[1], p1 = y[i], p2 = y[i + 1];
+    const float p3 = (i + 2 < n) ? y[i + 2] : 2.0f * p2 - p1;
+    const float a = 1.5f * (p1 - p2) + 0.5f * (p3 - p0);
+    const float b = p0 - 2.5f * p1 + 2.0f * p2 - 0.5f * p3;
+    const float c = 0.5f * (p2 - p0);
+    *deriv = ((3.0f * a * u + 2.0f * b) * u + c) * r->scale;
+    return ((a * u + b) * u + c) * u + p1;
 }
 
 float axc__radial_eval(const axc_radial *r, float rho, float *deriv)

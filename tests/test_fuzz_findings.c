@@ -47,14 +47,14 @@ static void test_guess_index_overflow(void **state)
                AXC_E_BAD_DISTORTION);
 }
 
-/* f(0) = 4.6e-41 px: x^2 + y^2 + f^2 underflowed. Refused now: the incidence
-   angle turns back within a pixel of the centre (no valid radius). */
+/* f(0) = 4.6e-41 px: x^2 + y^2 + f^2 underflowed. Refused now: the subnormal
+   f(0) loads as 0, and f(0) must be positive. */
 static void test_tiny_f0_refused(void **state)
 {
     (void)state;
     axc_model m;
     assert_err(axc_model_load(&m, finding_unproject_tiny_f0, sizeof finding_unproject_tiny_f0),
-               AXC_E_BAD_RADIUS);
+               AXC_E_BAD_DISTORTION);
 }
 
 /* dG/drho = 0 at the valid radius: the Jacobian is unbounded there. */
@@ -64,9 +64,9 @@ static void test_jacobian_at_turning_point(void **state)
     axc_model m;
     load(&m, finding_fov_edge_jacobian, sizeof finding_fov_edge_jacobian);
     check_project(&m, 0.677f, 0, 0.734f, 0);
-    /* this one's table spans 1.8e22 px with f(0) = 2e-41 px: refused now */
+    /* this one's table has f(0) = 2e-41 px (loads as 0): refused now */
     assert_err(axc_model_load(&m, finding_flat_f_jacobian, sizeof finding_flat_f_jacobian),
-               AXC_E_BAD_RADIAL);
+               AXC_E_BAD_DISTORTION);
 }
 
 /* On the axis with f(0) = 1e38: k = f(0)/Z overflowed and k * 0 was NaN.

@@ -39,8 +39,7 @@ static void test_version_and_errors(void **state)
 static void test_f64_to_f32_matches_cast(void **state)
 {
     (void)state;
-    const double special[] = {0.0, -0.0, 1.0, -1.0, 0.1, 1e-38, 1.17549435e-38, 1e-40,
-                              1.401298464324817e-45, 7.006492321624085e-46, 3.4028234e38,
+    const double special[] = {0.0, -0.0, 1.0, -1.0, 0.1, 1.1754943508222875e-38 /* 2^-126 */, 3.4028234e38,
                               3.40282356e38 /* rounds to FLT_MAX */, 1.0 + 1e-12,
                               16777217.0, 16777219.0, 619.4141945172565, -547.877647309808};
     for (size_t i = 0; i < sizeof special / sizeof special[0]; ++i) {
@@ -53,7 +52,8 @@ static void test_f64_to_f32_matches_cast(void **state)
     uint64_t x = 88172645463325252ull;
     for (int i = 0; i < 200000; ++i) {
         x ^= x << 13; x ^= x >> 7; x ^= x << 17;
-        uint64_t bits = (x & 0x800FFFFFFFFFFFFFull) | ((uint64_t)(896 + (x >> 40) % 256) << 52);
+        /* exponents of float's normal range and a little beyond its top */
+        uint64_t bits = (x & 0x800FFFFFFFFFFFFFull) | ((uint64_t)(897 + (x >> 40) % 256) << 52);
         double d;
         memcpy(&d, &bits, sizeof d);
         float a;
@@ -66,6 +66,13 @@ static void test_f64_to_f32_matches_cast(void **state)
         assert_memory_equal(&a, &b, sizeof a);
     }
     float a;
+    /* below float's normal range: signed zero (documented; no subnormals) */
+    const double tiny[] = {1e-40, -1e-40, 1.401298464324817e-45, 1e-300, -4.9e-324,
+                           1.17549435e-38 /* just below 2^-126 */};
+    for (size_t i = 0; i < sizeof tiny / sizeof tiny[0]; ++i) {
+        assert_ok(axc__f64_to_f32(tiny[i], &a));
+        assert_true(a == 0.0f && (signbit(a) != 0) == (tiny[i] < 0));
+    }
     assert_err(axc__f64_to_f32(NAN, &a), AXC_E_NONFINITE_PARAM);
     assert_err(axc__f64_to_f32(-INFINITY, &a), AXC_E_NONFINITE_PARAM);
     assert_err(axc__f64_to_f32(1e39, &a), AXC_E_PARAM_RANGE);
