@@ -200,8 +200,8 @@ typedef struct axc_model {
     uint32_t image_height;
     int32_t  sensor_kind;
     int32_t  central;           /* 1 if g == 0 */
-    float    centre[2];         /* centre, stretch, projective: as in axc_params, */
-    float    stretch[4];        /* in this order, contiguous */
+    float    centre[2];         /* as in axc_params */
+    float    stretch[4];
     float    projective[2];
     float    stretch_inverse[4];
     float    rho_ref;
@@ -261,7 +261,8 @@ AXC_API int axc_params_encode(const axc_params *params, void *buf,
                               size_t capacity, size_t *size_out);
 
 /* Reads a file image of exactly `size` bytes. Checks structure, CRC and that
-   every value is finite and fits a float; semantic checks are axc_model_init's. */
+   every value is finite and fits a float; semantic checks are axc_model_init's.
+   On error *params is all zero. */
 AXC_API int axc_params_decode(axc_params *params, const void *buf, size_t size);
 
 /* Decode + axc_model_init: the one call a device needs. */

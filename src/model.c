@@ -3,7 +3,6 @@
    curvature bounds and the starting-guess table that let projection stop
    after a single evaluation of f and g in most cases. */
 #include <math.h>
-#include <stddef.h>
 #include <string.h>
 #include "internal.h"
 

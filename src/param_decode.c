@@ -25,33 +25,29 @@ static int get_f64s(const unsigned char *p, double *out, int n)
 
 static int decode_radial(axc_radial_params *r, const unsigned char *b, uint32_t n)
 {
-    memset(r, 0, sizeof *r);
     if (n < 8) return AXC_E_BAD_RECORD;
+    const uint32_t word = get_u32(b + 4); /* ZERO: 0; POLY: power mask; TABLE: count */
     r->kind = (int32_t)get_u32(b);
-    if (r->kind == AXC_RADIAL_ZERO) {
-        return (n == 8 && get_u32(b + 4) == 0u) ? AXC_OK : AXC_E_BAD_RECORD;
-    }
+    if (r->kind == AXC_RADIAL_ZERO) return (n == 8 && word == 0u) ? AXC_OK : AXC_E_BAD_RECORD;
     if (r->kind == AXC_RADIAL_POLY) {
-        double c[AXC_POLY_MAX_DEGREE + 1];
-        r->power_mask = get_u32(b + 4);
-        if (r->power_mask == 0u || (r->power_mask >> (AXC_POLY_MAX_DEGREE + 1)) != 0u)
-            return AXC_E_BAD_RADIAL;
-        const int count = axc__popcount(r->power_mask);
-        if (n != 8u + 8u * (uint32_t)count) return AXC_E_BAD_RECORD;
-        int err = get_f64s(b + 8, c, count);
-        if (err) return err;
-        for (int k = 0, i = 0; k <= AXC_POLY_MAX_DEGREE; ++k)
-            if ((r->power_mask >> k) & 1u) r->value[k] = c[i++];
+        if (word == 0u || (word >> (AXC_POLY_MAX_DEGREE + 1)) != 0u) return AXC_E_BAD_RADIAL;
+        if (n != 8u + 8u * (uint32_t)axc__popcount(word)) return AXC_E_BAD_RECORD;
+        r->power_mask = word;
+        b += 8;
+        for (int k = 0; k <= AXC_POLY_MAX_DEGREE; ++k) /* stored lowest power first */
+            if ((word >> k) & 1u) {
+                int err = get_f64s(b, &r->value[k], 1);
+                if (err) return err;
+                b += 8;
+            }
         return AXC_OK;
     }
     if (r->kind == AXC_RADIAL_TABLE) {
-        const uint32_t count = get_u32(b + 4);
-        if (count < 2u || count > AXC_TABLE_MAX_SAMPLES) return AXC_E_BAD_RADIAL;
-        if (n != 16u + 8u * count) return AXC_E_BAD_RECORD;
-        r->count = (int32_t)count;
+        if (word < 2u || word > AXC_TABLE_MAX_SAMPLES) return AXC_E_BAD_RADIAL;
+        if (n != 16u + 8u * word) return AXC_E_BAD_RECORD;
+        r->count = (int32_t)word;
         int err = get_f64s(b + 8, &r->table_rho_max, 1);
-        if (!err) err = get_f64s(b + 16, r->value, (int)count);
-        return err;
+        return err ? err : get_f64s(b + 16, r->value, (int)word);
     }
     return AXC_E_BAD_RADIAL;
 }
@@ -64,17 +60,17 @@ static int decode_record(axc_params *out, uint32_t type, const unsigned char *b,
         out->image_width = get_u32(b);
         out->image_height = get_u32(b + 4);
         return AXC_OK;
-    case REC_SENSOR: /* centre, stretch, projective: contiguous (see model.c) */
+    case REC_SENSOR: {
         if (n != SENSOR_BODY || get_u32(b + 4) != 0u) return AXC_E_BAD_RECORD;
         out->sensor_kind = (int32_t)get_u32(b);
-        return get_f64s(b + 8, out->centre, 8);
+        int err = get_f64s(b + 8, out->centre, 2);
+        if (!err) err = get_f64s(b + 24, out->stretch, 4);
+        return err ? err : get_f64s(b + 56, out->projective, 2);
+    }
     case REC_RADII: {
-        double v[2];
         if (n != RADII_BODY) return AXC_E_BAD_RECORD;
-        int err = get_f64s(b, v, 2);
-        out->rho_ref = v[0];
-        out->rho_max = v[1];
-        return err;
+        int err = get_f64s(b, &out->rho_ref, 1);
+        return err ? err : get_f64s(b + 8, &out->rho_max, 1);
     }
     case REC_DISTORTION: return decode_radial(&out->distortion, b, n);
     case REC_VIEWPOINT_SHIFT: return decode_radial(&out->viewpoint_shift, b, n);
@@ -82,12 +78,9 @@ static int decode_record(axc_params *out, uint32_t type, const unsigned char *b,
     }
 }
 
-int axc_params_decode(axc_params *params, const void *buf, size_t size)
+static int decode(axc_params *out, const unsigned char *p, size_t size)
 {
-    const unsigned char *p = (const unsigned char *)buf;
-    axc_params out;
     int seen[REC_COUNT] = {0};
-    if (!params || !buf) return AXC_E_ARGUMENT;
     if (size < sizeof axc__magic) return AXC_E_TRUNCATED;
     if (memcmp(p, axc__magic, sizeof axc__magic) != 0) return AXC_E_BAD_MAGIC;
     if (size < HEADER_SIZE + CRC_SIZE) return AXC_E_TRUNCATED;
@@ -100,8 +93,6 @@ int axc_params_decode(axc_params *params, const void *buf, size_t size)
     if (axc_crc32(0, p, length - CRC_SIZE) != get_u32(p + length - CRC_SIZE))
         return AXC_E_CRC;
 
-    memset(&out, 0, sizeof out);
-    out.viewpoint_shift.kind = AXC_RADIAL_ZERO; /* absent record: central */
     const uint32_t end = length - CRC_SIZE;
     for (uint32_t off = HEADER_SIZE; off < end;) {
         if (end - off < RECORD_HEADER_SIZE) return AXC_E_BAD_RECORD;
@@ -111,7 +102,7 @@ int axc_params_decode(axc_params *params, const void *buf, size_t size)
         if (n > end - off) return AXC_E_BAD_RECORD;
         if (type > 0u && type < REC_COUNT) {
             if (seen[type]++) return AXC_E_DUPLICATE_RECORD;
-            int err = decode_record(&out, type, p + off, n);
+            int err = decode_record(out, type, p + off, n);
             if (err) return err;
         } else if (!(flags & FLAG_OPTIONAL)) {
             return AXC_E_UNKNOWN_RECORD;
@@ -120,8 +111,18 @@ int axc_params_decode(axc_params *params, const void *buf, size_t size)
     }
     for (int t = REC_IMAGE; t <= REC_DISTORTION; ++t)
         if (!seen[t]) return AXC_E_MISSING_RECORD;
-    *params = out;
     return AXC_OK;
+}
+
+/* Decodes in place (a device has no room for a second copy); an absent
+   VIEWPOINT_SHIFT record leaves kind AXC_RADIAL_ZERO (0): central. */
+int axc_params_decode(axc_params *params, const void *buf, size_t size)
+{
+    if (!params || !buf) return AXC_E_ARGUMENT;
+    memset(params, 0, sizeof *params);
+    const int err = decode(params, (const unsigned char *)buf, size);
+    if (err) memset(params, 0, sizeof *params);
+    return err;
 }
 
 int axc_model_load(axc_model *model, const void *buf, size_t size)
