@@ -7,6 +7,7 @@
 #                   referenced by the objects (other than sqrtf, fabsf) fails
 #   -k "SYMBOLS"    device footprint: the .text a firmware using only these
 #                   functions links (ld -r --gc-sections -u SYMBOL...)
+#   -K "SYMBOLS"    another footprint, reported only (no budget)
 #   -b TEXT_BUDGET  .text bytes allowed for the footprint (or, without -k,
 #                   for all objects together)
 #   -B              make going over TEXT_BUDGET a failure (default: warning)
@@ -30,16 +31,18 @@ SIZE=${SIZE:-arm-none-eabi-size}
 LD=${LD:-arm-none-eabi-ld}
 LIBM=
 KEEP=
+KEEP_INFO=
 BUDGET=
 ENFORCE=0
 
-while getopts m:k:b:B opt; do
+while getopts m:k:K:b:B opt; do
     case $opt in
         m) LIBM=$OPTARG ;;
         k) KEEP=$OPTARG ;;
+        K) KEEP_INFO=$OPTARG ;;
         b) BUDGET=$OPTARG ;;
         B) ENFORCE=1 ;;
-        *) echo "usage: $0 [-m libm.a] [-k symbols] [-b text_budget] [-B] object..." >&2; exit 2 ;;
+        *) echo "usage: $0 [-m libm.a] [-k symbols] [-K symbols] [-b text_budget] [-B] object..." >&2; exit 2 ;;
     esac
 done
 shift $((OPTIND - 1))
@@ -88,28 +91,39 @@ awk -F'|' '{ t += $1; r += $2; d += $3; b += $4 }
 read -r tot_text tot_ro tot_data tot_bss < "$tmp/total"
 echo "total: .text=$tot_text .rodata=$tot_ro (flash $((tot_text + tot_ro))) .data=$tot_data .bss=$tot_bss"
 
+# footprint "SYMBOLS" OBJECT...: what a firmware using only SYMBOLS links;
+# prints the sections and leaves the .text bytes in $tmp/fptext.
+footprint() {
+    keep=$1
+    shift
+    echo
+    echo "== device footprint: $keep (ld -r --gc-sections)"
+    uflags=
+    for sym in $keep; do uflags="$uflags -u $sym"; done
+    # shellcheck disable=SC2086
+    "$LD" -r --gc-sections $uflags -o "$tmp/footprint.o" "$@" || return 1
+    for sym in $keep; do
+        "$NM" -g --defined-only "$tmp/footprint.o" | awk '{ print $3 }' | grep -qx "$sym" ||
+            echo "WARNING: $sym is not defined by the core objects"
+    done
+    "$SIZE" -A "$tmp/footprint.o" | awk '
+        $1 ~ /^\.text/   { t += $2; if ($2 > 0) printf "  %-36s %6d\n", $1, $2 }
+        $1 ~ /^\.rodata/ { r += $2; if ($2 > 0) printf "  %-36s %6d\n", $1, $2 }
+        $1 ~ /^\.data/   { d += $2 }
+        $1 ~ /^\.bss/    { b += $2 }
+        END { printf "footprint: .text=%d .rodata=%d (flash %d) .data=%d .bss=%d\n", t, r, t + r, d, b;
+              print t > "'"$tmp/fptext"'" }'
+}
+
 budget_what="all core objects"
 budget_text=$tot_text
+if [ -n "$KEEP_INFO" ]; then
+    footprint "$KEEP_INFO" "$@" || echo "WARNING: could not link the footprint of $KEEP_INFO"
+fi
 if [ -n "$KEEP" ]; then
-    echo
-    echo "== device footprint: $KEEP (ld -r --gc-sections)"
-    uflags=
-    for sym in $KEEP; do uflags="$uflags -u $sym"; done
-    # shellcheck disable=SC2086
-    if "$LD" -r --gc-sections $uflags -o "$tmp/footprint.o" "$@"; then
-        for sym in $KEEP; do
-            "$NM" -g --defined-only "$tmp/footprint.o" | awk '{ print $3 }' | grep -qx "$sym" ||
-                echo "WARNING: $sym is not defined by the core objects"
-        done
-        "$SIZE" -A "$tmp/footprint.o" | awk '
-            $1 ~ /^\.text/   { t += $2; if ($2 > 0) printf "  %-36s %6d\n", $1, $2 }
-            $1 ~ /^\.rodata/ { r += $2; if ($2 > 0) printf "  %-36s %6d\n", $1, $2 }
-            $1 ~ /^\.data/   { d += $2 }
-            $1 ~ /^\.bss/    { b += $2 }
-            END { printf "footprint: .text=%d .rodata=%d (flash %d) .data=%d .bss=%d\n", t, r, t + r, d, b;
-                  print t > "'"$tmp/fptext"'" }'
+    if footprint "$KEEP" "$@"; then
         read -r budget_text < "$tmp/fptext"
-        budget_what="the device footprint"
+        budget_what="the device footprint ($KEEP)"
     else
         echo "WARNING: could not link the footprint; budget applies to all objects"
     fi

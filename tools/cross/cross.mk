@@ -17,7 +17,7 @@
 #   RUNTIME_TESTS  CMocka test programs, one main() each
 #   TEST_SUPPORT   helpers linked into every test
 # Knobs: CROSS_BUILD (output root, default build), CROSS_TIMEOUT (s, per qemu
-#   run), M4_FOOTPRINT_SYMS, M4_TEXT_BUDGET, M4_ENFORCE_BUDGET=1,
+#   run), M4_FOOTPRINT_SYMS, M4_RUNTIME_SYMS, M4_TEXT_BUDGET, M4_ENFORCE_BUDGET=0,
 #   tool names M4_CC, A64_CC, QEMU_AARCH64, QEMU_SYSTEM_ARM, ...
 
 CROSS_DIR := $(patsubst %/,%,$(dir $(lastword $(MAKEFILE_LIST))))
@@ -50,10 +50,13 @@ A64_CMOCKA_LIBDIR ?= /usr/lib/aarch64-linux-gnu
 
 M4_LD      ?= arm-none-eabi-ld
 # "model + loader <= 4 KiB .text": measured on what a device firmware links
-# when it uses only these functions (warning; M4_ENFORCE_BUDGET=1 fails).
-M4_FOOTPRINT_SYMS ?= axc_model_load axc_project axc_project_direction axc_unproject
+# when it uses only these functions (axc_model_load: the parameter-file
+# decoder and the model construction); a failure when over budget.
+# M4_RUNTIME_SYMS: the whole device runtime, reported without a budget.
+M4_FOOTPRINT_SYMS ?= axc_model_load
+M4_RUNTIME_SYMS   ?= axc_model_load axc_project axc_project_direction axc_unproject
 M4_TEXT_BUDGET    ?= 4096
-M4_ENFORCE_BUDGET ?= 0
+M4_ENFORCE_BUDGET ?= 1
 
 # ---- directories (CROSS_BUILD=/tmp/somewhere keeps trial runs out of build/) -----
 CROSS_BUILD ?= build
@@ -143,7 +146,7 @@ $(A64_LIB): $(A64_CORE_OBJ)
 
 cross-check-m4: $(M4_LIB) $(CROSS_DIR)/check-m4-objects.sh
 	@NM=$(M4_NM) SIZE=$(M4_SIZE) LD=$(M4_LD) sh $(CROSS_DIR)/check-m4-objects.sh \
-	    -m '$(M4_LIBM)' -k '$(M4_FOOTPRINT_SYMS)' -b $(M4_TEXT_BUDGET) \
+	    -m '$(M4_LIBM)' -K '$(M4_RUNTIME_SYMS)' -k '$(M4_FOOTPRINT_SYMS)' -b $(M4_TEXT_BUDGET) \
 	    $(if $(filter 1,$(M4_ENFORCE_BUDGET)),-B) \
 	    $(M4_CORE_OBJ)
 
