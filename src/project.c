@@ -104,18 +104,26 @@ static int project(const axc_model *m, const float P[3], int use_shift, float pi
     if (!m || !P || !pixel || !(m->rho_valid > 0.0f)) return AXC_E_ARGUMENT; /* not a model */
     if (!is_finite3(P)) return AXC_E_NONFINITE_INPUT;
     use_shift = use_shift && !m->central;
-    float g_axis = use_shift ? m->axis_shift : 0.0f;
-    float s = max_abs3(P[0], P[1], P[2] - g_axis);
-    /* At 1e15 m the viewpoint shift is far below float resolution: a direction. */
-    if (s > RESCALE_ABOVE) {
-        use_shift = 0;
-        g_axis = 0.0f;
-        s = max_abs3(P[0], P[1], P[2]);
+    float g_axis = use_shift ? m->axis_shift : 0.0f, scale = 1.0f;
+    float X = P[0], Y = P[1], Z = P[2];
+    /* Common case first: R and Z of ordinary size, nothing to rescale. */
+    const float R2 = X * X + Y * Y;
+    if (!(R2 >= RESCALE_BELOW * RESCALE_BELOW && R2 <= RESCALE_ABOVE * RESCALE_ABOVE &&
+          fabsf(Z) <= RESCALE_ABOVE)) {
+        float s = max_abs3(X, Y, Z - g_axis);
+        /* At 1e15 m the viewpoint shift is far below float resolution: a direction. */
+        if (s > RESCALE_ABOVE) {
+            use_shift = 0;
+            g_axis = 0.0f;
+            s = max_abs3(X, Y, Z);
+        }
+        /* Without the shift the scale of P does not matter. */
+        if (use_shift ? s < RESCALE_BELOW : s == 0.0f) return AXC_E_DEGENERATE;
+        if (!use_shift && (s < RESCALE_BELOW || s > RESCALE_ABOVE)) scale = 1.0f / s;
+        X *= scale;
+        Y *= scale;
+        Z *= scale;
     }
-    /* Without the shift the scale of P does not matter. */
-    if (use_shift ? s < RESCALE_BELOW : s == 0.0f) return AXC_E_DEGENERATE;
-    const float scale = (!use_shift && (s < RESCALE_BELOW || s > RESCALE_ABOVE)) ? 1.0f / s : 1.0f;
-    const float X = P[0] * scale, Y = P[1] * scale, Z = P[2] * scale;
     const float R = sqrtf(X * X + Y * Y);
     float rho = 0.0f, k;
 
