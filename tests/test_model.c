@@ -1,6 +1,7 @@
 /* Model construction: every parameter check, the float conversion, radial
  * functions against the reference, the valid radius, special projections. */
 #include <math.h>
+#include <stddef.h>
 #include <string.h>
 #include "support/test_util.h"
 #include "support/fixtures.h"
@@ -34,6 +35,20 @@ static void test_version_and_errors(void **state)
         for (size_t j = 0; j < i; ++j)
             assert_string_not_equal(axc_strerror(codes[i]), axc_strerror(codes[j]));
     }
+}
+
+/* The structs that cross the ABI have the same layout on every target
+   (fixed-width members only): this runs on x86-64, aarch64 and Cortex-M4F. */
+static void test_abi_layout(void **state)
+{
+    (void)state;
+    assert_int_equal(sizeof(axc_params), 1168);
+    assert_int_equal(sizeof(axc_model), 908);
+    assert_int_equal(sizeof(axc_radial_params), 536);
+    assert_int_equal(offsetof(axc_params, centre), 16);
+    assert_int_equal(offsetof(axc_params, distortion), 96);
+    assert_int_equal(offsetof(axc_model, rho_valid), 68);
+    assert_int_equal(offsetof(axc_model, guess_rho), 652);
 }
 
 static void test_f64_to_f32_matches_cast(void **state)
@@ -343,6 +358,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_version_and_errors),
+        cmocka_unit_test(test_abi_layout),
         cmocka_unit_test(test_f64_to_f32_matches_cast),
         cmocka_unit_test(test_crc32_known_value),
         cmocka_unit_test(test_all_fixtures_init),
