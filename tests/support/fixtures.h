@@ -3,6 +3,10 @@
 #define AXC_TEST_FIXTURES_H
 #include "axcam.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 enum {
     FIXTURE_OCAMCALIB,     /* OCamCalib calib_results.txt of the Fisheye2 set, 748x480 */
     FIXTURE_CENTRAL6,      /* central, 6-term even f, 185 deg, 2448x2048, affine */
@@ -16,5 +20,9 @@ void fixture_params(int which, axc_params *out);
 
 /* The OCamCalib file text the FIXTURE_OCAMCALIB values come from. */
 extern const char fixture_ocamcalib_text[];
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -5,6 +5,10 @@
 #define AXC_TEST_REFERENCE_H
 #include "axcam.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 typedef struct ref_model {
     axc_params p;
     double H[9], H_inv[9];
@@ -20,5 +24,9 @@ void ref_pixel_to_ideal(const ref_model *m, const double uv[2], double xy[2]);
 /* 0 on success, -1 out of view, -2 degenerate. direction: g ignored. */
 int ref_project(const ref_model *m, const double P[3], int direction, double uv[2]);
 int ref_unproject(const ref_model *m, const double uv[2], double origin[3], double dir[3]);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif
