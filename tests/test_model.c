@@ -321,6 +321,16 @@ static void test_special_points(void **state)
     assert_err(axc_unproject(&m, corner, o, d), AXC_E_OUT_OF_FOV);
     assert_ok(axc_unproject(&m, centre, NULL, d));
     assert_below(fabs(d[2] - 1.0), 1e-6);
+    /* a point 1e-37 m from a central camera: the pixel is fine, its Jacobian
+       (~f / distance) does not fit a float */
+    {
+        axc_params pc = fixture(FIXTURE_CENTRAL6);
+        axc_model mc;
+        assert_ok(axc_model_init(&mc, &pc));
+        const float tiny[3] = {1e-38f, 0, 1e-37f};
+        assert_ok(axc_project(&mc, tiny, pix, NULL));
+        assert_err(axc_project(&mc, tiny, pix, J), AXC_E_RESULT_RANGE);
+    }
     /* a pixel far beyond the homography's horizon */
     const float far[2] = {-3e6f, 1e6f};
     assert_err(axc_unproject(&m, far, o, d), AXC_E_OUT_OF_FOV);
