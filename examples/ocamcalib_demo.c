@@ -53,6 +53,8 @@ int main(int argc, char **argv)
     printf("camera %ux%u, centre (%.3f, %.3f) px, valid radius %.1f px, field of view %.1f deg\n",
            model.image_width, model.image_height, model.centre[0], model.centre[1],
            model.rho_valid, 2.0 * atan2(sin_max, cos_max) * 180.0 / M_PI);
+    printf("(an OCamCalib file has no image circle: the valid radius runs to the farthest image\n"
+           " corner, where OCamCalib's polynomial is extrapolated far beyond the lens)\n");
 
     /* 3. pixel -> ray -> point 1 m along it -> pixel */
     printf("\n%-18s %-30s %-22s %s\n", "pixel (u, v)", "ray direction (x, y, z)", "reprojected (u, v)", "error px");
