@@ -40,7 +40,7 @@ LIB_PIC    := $(patsubst %.c,$(BUILD)/pic/%.o,$(LIB_SRC))
 STATIC_LIB := $(BUILD)/libaxcam.a
 SHARED_LIB := $(BUILD)/libaxcam.so.$(VERSION)
 
-.PHONY: all lib test host-test cross cross-test bench fuzz example install clean help
+.PHONY: all lib test host-test cross cross-test bench fuzz example demo install clean help
 all: lib
 lib: $(STATIC_LIB) $(BUILD)/libaxcam.so
 
@@ -81,13 +81,26 @@ host-test: $(TEST_BINS)
 	@set -e; export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1; \
 	for t in $(TEST_BINS); do echo "== $$t"; $$t; done
 
-test: host-test cross-test
+test: host-test host-tool-test cross-test
 
 # ---- example (the README's first command) ---------------------------------
 example: $(STATIC_LIB)
 	@mkdir -p $(BUILD)/examples
 	$(CC) $(APP_CFLAGS) examples/ocamcalib_demo.c $(STATIC_LIB) -lm -o $(BUILD)/examples/ocamcalib_demo
 	$(BUILD)/examples/ocamcalib_demo examples/ocamcalib_fisheye2.txt $(BUILD)/examples/ocamcalib_fisheye2.axc
+
+# ---- the host tool (C++17, Ceres): host/host.mk ------------------------------
+include host/host.mk
+
+# ---- demo (the README's first command): the host tool on a simulated session --
+DEMO_DIR := $(BUILD)/demo
+demo: $(AXCAM_BIN) example
+	@rm -rf $(DEMO_DIR)
+	$(AXCAM_BIN) synth --lens fisheye185 --views 36 --noise 0.3 --seed 1 -o $(DEMO_DIR)
+	$(AXCAM_BIN) calibrate $(DEMO_DIR)/observations.json --model noncentral -o $(DEMO_DIR)/camera.axc \
+	    --report $(DEMO_DIR)/report.json
+	$(AXCAM_BIN) eval $(DEMO_DIR)/camera.axc --truth $(DEMO_DIR) --report $(DEMO_DIR)/report.json
+	$(AXCAM_BIN) info $(DEMO_DIR)/camera.axc
 
 # ---- install ---------------------------------------------------------------
 install: lib
@@ -105,7 +118,8 @@ clean:
 
 help:
 	@echo "make              build libaxcam.a and libaxcam.so ($(BUILD))"
-	@echo "make example      build and run the OCamCalib example"
+	@echo "make example      build and run the runtime example (OCamCalib model)"
+	@echo "make demo         the host tool: simulate a 185 deg session, calibrate, evaluate"
 	@echo "make test         CMocka suite on the host, then on aarch64 and Cortex-M4F under qemu"
 	@echo "make test SAN=1   the same with the host build under ASan+UBSan"
 	@echo "make cross        cross builds + size report; make cross-test runs them"

@@ -1,0 +1,42 @@
+# host/host.mk — the host tool `axcam` (C++17, Ceres) and its tests; included
+# by the top-level Makefile (uses BUILD, STATIC_LIB, SANFLAGS, OPT).
+#
+#   make axcam          build $(BUILD)/axcam
+#   make host-tool-test build and run tests/host/test_*.cpp (CMocka, C++)
+
+HOST_SRC      := $(sort $(filter-out host/src/main.cpp,$(wildcard host/src/*.cpp)))
+HOST_OBJ      := $(patsubst %.cpp,$(BUILD)/%.o,$(HOST_SRC))
+HOST_HEADERS  := $(wildcard host/src/*.hpp) include/axcam.h
+HOST_CXXFLAGS := -std=c++17 $(OPT) -Wall -Wextra -Iinclude -Ihost/src -I/usr/include/eigen3 \
+                 $(SANFLAGS) $(CXXFLAGS)
+HOST_LIBS     := -lceres -lglog -lgflags -lpthread -lm
+HOST_TESTS    := $(sort $(wildcard tests/host/test_*.cpp))
+HOST_TEST_BIN := $(patsubst tests/host/%.cpp,$(BUILD)/tests/host/%,$(HOST_TESTS))
+AXCAM_BIN     := $(BUILD)/axcam
+
+.PHONY: axcam host-tool-test
+
+axcam: $(AXCAM_BIN)
+
+$(BUILD)/host/src/%.o: host/src/%.cpp $(HOST_HEADERS)
+	@mkdir -p $(dir $@)
+	$(CXX) $(HOST_CXXFLAGS) -c $< -o $@
+
+$(AXCAM_BIN): host/src/main.cpp $(HOST_OBJ) $(STATIC_LIB) $(HOST_HEADERS)
+	$(CXX) $(HOST_CXXFLAGS) host/src/main.cpp $(HOST_OBJ) $(STATIC_LIB) $(HOST_LIBS) -o $@
+
+HOST_TEST_SUPPORT_OBJ := $(patsubst tests/%.c,$(BUILD)/tests/%.o,$(TEST_SUPPORT))
+
+$(BUILD)/tests/host/%: tests/host/%.cpp $(HOST_OBJ) $(STATIC_LIB) $(HOST_HEADERS) \
+                       $(wildcard tests/support/*.h) $(HOST_TEST_SUPPORT_OBJ)
+	@mkdir -p $(dir $@)
+	$(CXX) $(HOST_CXXFLAGS) -Itests -DAXC_TEST_SOURCE_DIR='"$(CURDIR)/tests"' \
+	    -DAXCAM_BIN='"$(CURDIR)/$(AXCAM_BIN)"' $< $(HOST_OBJ) \
+	    $(HOST_TEST_SUPPORT_OBJ) $(STATIC_LIB) -lcmocka $(HOST_LIBS) -o $@
+
+$(BUILD)/tests/support/%.o: tests/support/%.c $(wildcard tests/support/*.h)
+	@mkdir -p $(dir $@)
+	$(CC) $(TEST_CFLAGS) -c $< -o $@
+
+host-tool-test: $(AXCAM_BIN) $(HOST_TEST_BIN)
+	@set -e; for t in $(HOST_TEST_BIN); do echo "== $$t"; $$t; done

@@ -1,0 +1,47 @@
+// calibrate.hpp — chart calibration: Tezaur et al. §4.1 linear initialisation
+// (linear_init.hpp), then Levenberg-Marquardt in Ceres over the intrinsics and
+// every used view's pose with the reprojection cost (24) or the spatial cost
+// (25). Derivation and problem layout: docs/calibration.md.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "axcam.h"
+#include "session.hpp"
+
+namespace axcam {
+
+struct CalibrationOptions {
+    std::string model = "noncentral";  // "ocam" | "central" | "noncentral"
+    int dist_params = 6;               // even distortion terms f0, f2, ... (paper: 4, 6, 8);
+                                       // "ocam": ignored, f = f0 + f2 t^2 + f3 t^3 + f4 t^4
+    int shift_params = 2;              // g2, g4, ...; forced 0 for central/ocam
+    std::string sensor = "homography"; // or "affine" ("ocam": always affine)
+    std::string cost = "reprojection"; // or "spatial": the paper's (25)
+    std::string loss = "none";         // "huber" | "cauchy"
+    double loss_scale = 1.0;           // px (spatial cost: px-equivalent, see docs)
+    double outlier_px = 0;             // > 0: after a first solve drop corners with
+                                       // reprojection error > outlier_px and re-solve
+    bool progress = false;             // per-iteration progress on stderr
+};
+
+struct CalibrationResult {
+    axc_params params;                 // passes axc_model_init
+    std::vector<Pose> poses;           // one per view; identity where unused
+    std::vector<bool> view_used;
+    std::vector<double> view_rms_px;   // RMS reprojection error per view; 0 where unused
+    double rms_px = 0;                 // sqrt(mean over corners of |pixel error|^2)
+    int iterations = 0;                // Levenberg-Marquardt iterations, all solves
+    double seconds = 0;                // wall time of calibrate()
+    std::vector<std::string> parameter_names;  // free intrinsics, IntrinsicLayout::names()
+    std::vector<double> parameter_values, parameter_stddev;  // stddev: NaN if unknown
+    std::vector<std::string> warnings;
+};
+
+// Throws std::invalid_argument for bad options and std::runtime_error for
+// unusable observations (non-finite values, fewer than 6 corners, fewer than
+// 3 usable views, all corners collinear) or a failed solve.
+CalibrationResult calibrate(const Observations& obs, const CalibrationOptions& options);
+
+}  // namespace axcam

@@ -1,0 +1,37 @@
+// synth.hpp — synthetic calibration sessions: chart views through a
+// ground-truth lens (truth_lens.hpp), with pixel noise, partly visible charts
+// and held-out test points at several depths. Deterministic from the seed on
+// every platform (mt19937_64 and our own uniform/normal transforms; the
+// std:: distributions differ between standard libraries).
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "session.hpp"
+
+namespace axcam {
+
+struct SynthOptions {
+    std::string lens = "fisheye185";  // see truth_lens_names()
+    int views = 36;
+    double noise_px = 0.3;            // Gaussian sigma per pixel coordinate
+    uint64_t seed = 1;
+    int board_cols = 14, board_rows = 10;  // inner corners
+    double square_m = 0.04;
+    double min_distance_m = 0.3, max_distance_m = 1.0;  // camera to board centre
+    double max_tilt_deg = 60;         // board normal away from the line of sight
+    int min_corners = 15;             // views with fewer visible corners are redrawn
+    int test_points_per_depth = 500;  // for each of 0.3, 0.5, 1, 3 m and infinity
+};
+
+struct SynthResult {
+    Observations observations;
+    Truth truth;  // lens, one pose per view, view names, test points
+};
+
+// Throws std::invalid_argument for bad options or an unknown lens, and
+// std::runtime_error if the charts cannot be placed (board far too large).
+SynthResult synthesize(const SynthOptions& options);
+
+}  // namespace axcam

@@ -1,0 +1,111 @@
+// test_end_to_end.cpp — synth -> calibrate -> eval on the 185-degree lens with
+// a 10 mm viewpoint shift (ground truth outside the fitted family): the
+// non-central model recovers the truth; central models show their bias.
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "calibrate.hpp"
+#include "eval.hpp"
+#include "synth.hpp"
+
+// CMocka last: its macros (fail, ...) clash with the C++ library.
+#include <cstdarg>
+#include <cstddef>
+#include <csetjmp>
+#include <cstdint>
+extern "C" {
+#include <cmocka.h>
+}
+
+using namespace axcam;
+
+namespace {
+
+struct Fit {
+    CalibrationResult result;
+    Evaluation eval;
+};
+
+Fit fit(const SynthResult& s, const std::string& model, int dist, int shift)
+{
+    CalibrationOptions o;
+    o.model = model;
+    o.dist_params = dist;
+    o.shift_params = shift;
+    Fit f{calibrate(s.observations, o), {}};
+    f.eval = evaluate(f.result.params, s.truth, s.observations, f.result.poses);
+    std::printf("  %-10s %d+%d: rms %.3f px, principal point %.3f px, true corners %.3f / %.3f px, "
+                "directions <= 85 deg %.3f / %.3f px, 0.3 m %.3f px\n",
+                model.c_str(), dist, shift, f.result.rms_px, f.eval.principal_point_px,
+                f.eval.true_pose_px.mean, f.eval.true_pose_px.max, f.eval.directions_85deg_px.mean,
+                f.eval.directions_85deg_px.max, f.eval.prediction[0].error_px.mean);
+    return f;
+}
+
+SynthResult session(uint64_t seed)
+{
+    SynthOptions o;
+    o.lens = "fisheye185";
+    o.views = 36;
+    o.noise_px = 0.3;
+    o.seed = seed;
+    return synthesize(o);
+}
+
+// Seed 1: measured 0.24 / 0.41 px on true corners, 0.26 / 0.45 px on
+// directions; limits leave some room, not a wish list (see docs/calibration.md
+// for the spread over seeds).
+void test_noncentral_recovers_truth(void**)
+{
+    const SynthResult s = session(1);
+    const Fit nc = fit(s, "noncentral", 6, 2);
+    assert_true(nc.result.rms_px < 0.45);  // noise alone: 0.3 * sqrt(2) = 0.42 px
+    assert_true(nc.eval.principal_point_px < 0.4);
+    assert_true(nc.eval.true_pose_px.mean < 0.3);
+    assert_true(nc.eval.true_pose_px.max < 0.6);
+    assert_true(nc.eval.directions_85deg_px.max < 0.6);
+    assert_int_equal(nc.eval.true_pose_px.failed, 0);
+    for (const DepthStats& d : nc.eval.prediction) assert_true(d.error_px.mean < 0.35);
+}
+
+// The paper's warning: central fits reach almost the same RMS, yet their
+// predictions are an order of magnitude worse.
+void test_central_models_show_their_bias(void**)
+{
+    const SynthResult s = session(1);
+    const Fit nc = fit(s, "noncentral", 6, 2);
+    const Fit c6 = fit(s, "central", 6, 0);
+    const Fit oc = fit(s, "ocam", 4, 0);
+    assert_true(c6.result.rms_px < 1.5 * nc.result.rms_px);
+    assert_true(c6.eval.true_pose_px.mean > 10 * nc.eval.true_pose_px.mean);
+    assert_true(oc.eval.true_pose_px.mean > 10 * nc.eval.true_pose_px.mean);
+    assert_true(c6.eval.prediction[0].error_px.mean > 10 * nc.eval.prediction[0].error_px.mean);
+}
+
+// On the lens without a shift the shift terms change nothing that matters.
+void test_shift_terms_harmless_on_central_lens(void**)
+{
+    SynthOptions o;
+    o.lens = "fisheye185-central";
+    o.seed = 1;
+    const SynthResult s = synthesize(o);
+    const Fit nc = fit(s, "noncentral", 6, 2);
+    const Fit c6 = fit(s, "central", 6, 0);
+    assert_true(c6.eval.true_pose_px.mean < 0.3);
+    assert_true(std::fabs(nc.eval.true_pose_px.mean - c6.eval.true_pose_px.mean) < 0.1);
+    assert_true(std::fabs(nc.result.params.viewpoint_shift.value[2]) < 2e-3);  // metres at t = 1
+}
+
+}  // namespace
+
+int main()
+{
+    const CMUnitTest tests[] = {
+        cmocka_unit_test(test_noncentral_recovers_truth),
+        cmocka_unit_test(test_central_models_show_their_bias),
+        cmocka_unit_test(test_shift_terms_harmless_on_central_lens),
+    };
+    return cmocka_run_group_tests(tests, nullptr, nullptr);
+}

@@ -1,0 +1,246 @@
+// test_json_io.cpp — observations.json, truth.json, test_points.json: exact
+// round trips, clear errors for malformed files, atomic replacement.
+#include <stdlib.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+// CMocka last: it defines macros (fail, ...) that clash with the C++ library.
+#include <cstdarg>
+#include <cstddef>
+#include <csetjmp>
+#include <cstdint>
+extern "C" {
+#include <cmocka.h>
+}
+
+#include "json_io.hpp"
+#include "synth.hpp"
+
+using namespace axcam;
+namespace fs = std::filesystem;
+
+namespace {
+
+// A fresh directory under the system's temporary directory, removed afterwards.
+struct TempDir {
+    fs::path path;
+    TempDir()
+    {
+        std::string t = (fs::temp_directory_path() / "axcam_json_XXXXXX").string();
+        if (!mkdtemp(t.data())) fail_msg("mkdtemp failed");
+        path = t;
+    }
+    ~TempDir() { fs::remove_all(path); }
+    std::string file(const std::string& name) const { return (path / name).string(); }
+    size_t entries() const { return size_t(std::distance(fs::directory_iterator(path), fs::directory_iterator())); }
+};
+
+void put(const std::string& path, const std::string& text) { std::ofstream(path, std::ios::binary) << text; }
+
+// The message of the exception f throws ("" if none).
+std::string error_of(const std::function<void()>& f)
+{
+    try {
+        f();
+    } catch (const std::exception& e) {
+        return e.what();
+    }
+    return "";
+}
+
+void expect_error(const std::string& msg, const std::string& part)
+{
+    if (msg.find(part) == std::string::npos)
+        fail_msg("error \"%s\" does not contain \"%s\"", msg.c_str(), part.c_str());
+}
+
+void assert_same(const Observations& a, const Observations& b)
+{
+    assert_int_equal(a.image_width, b.image_width);
+    assert_int_equal(a.image_height, b.image_height);
+    assert_int_equal(a.views.size(), b.views.size());
+    for (size_t i = 0; i < a.views.size(); ++i) {
+        assert_string_equal(a.views[i].name.c_str(), b.views[i].name.c_str());
+        assert_int_equal(a.views[i].corners.size(), b.views[i].corners.size());
+        for (size_t k = 0; k < a.views[i].corners.size(); ++k) {
+            const Corner &p = a.views[i].corners[k], &q = b.views[i].corners[k];
+            assert_true(p.X == q.X && p.Y == q.Y && p.u == q.u && p.v == q.v);  // bit-exact
+        }
+    }
+}
+
+void test_observations_round_trip(void**)
+{
+    TempDir dir;
+    Observations o;
+    o.image_width = 2448;
+    o.image_height = 2048;
+    // values that need all 17 digits, extremes, a name that needs escaping
+    View v{"odd \"name\" \\ é", {{0.1, 1.0 / 3, 1227.4000000000001, 1e-300},
+                                  {5e-324, -2.5, std::numeric_limits<double>::max(), 0}}};
+    o.views = {v, View{"empty", {}}};
+    write_observations(dir.file("obs.json"), o);
+    assert_same(o, read_observations(dir.file("obs.json")));
+
+    SynthOptions s;
+    s.views = 5;
+    const SynthResult r = synthesize(s);
+    write_observations(dir.file("synth.json"), r.observations);
+    assert_same(r.observations, read_observations(dir.file("synth.json")));
+}
+
+void test_truth_round_trip(void**)
+{
+    TempDir dir;
+    SynthOptions s;
+    s.views = 4;
+    s.test_points_per_depth = 20;
+    const SynthResult r = synthesize(s);
+    write_truth(dir.file("session"), r.truth);  // the directory is created
+    const Truth t = read_truth(dir.file("session"));
+    const TruthLens &a = r.truth.lens, &b = t.lens;
+    assert_string_equal(a.name.c_str(), b.name.c_str());
+    assert_true(a.image_width == b.image_width && a.image_height == b.image_height);
+    assert_true(a.cx == b.cx && a.cy == b.cy && a.image_circle_px == b.image_circle_px);
+    assert_true(a.theta_rad == b.theta_rad && a.radius_px == b.radius_px && a.shift_m == b.shift_m);
+    assert_int_equal(t.poses.size(), 4);
+    for (size_t i = 0; i < t.poses.size(); ++i) {
+        assert_true(t.poses[i].R == r.truth.poses[i].R && t.poses[i].t == r.truth.poses[i].t);
+        assert_string_equal(t.view_names[i].c_str(), r.truth.view_names[i].c_str());
+    }
+    assert_int_equal(t.test_points.size(), 100);
+    for (size_t i = 0; i < t.test_points.size(); ++i) {
+        const TestPoint &p = r.truth.test_points[i], &q = t.test_points[i];
+        assert_true(p.X == q.X && p.Y == q.Y && p.Z == q.Z && p.u == q.u && p.v == q.v);
+        assert_true(p.at_infinity == q.at_infinity && p.depth_m == q.depth_m);
+    }
+}
+
+void test_malformed_observations(void**)
+{
+    TempDir dir;
+    const std::string f = dir.file("bad.json");
+    const std::string ok_corner = "[0, 0, 10.5, 20.5]";
+    struct Case {
+        std::string text, message;
+    } cases[] = {
+        {"{\"image_height\": 2, \"views\": []}", "missing field \"image_width\""},
+        {"{\"image_width\": \"2448\", \"image_height\": 2, \"views\": []}", "image_width: expected a number, got string"},
+        {"{\"image_width\": 0, \"image_height\": 2, \"views\": []}", "image_width: expected a positive integer"},
+        {"{\"image_width\": -4, \"image_height\": 2, \"views\": []}", "image_width: expected a positive integer"},
+        {"{\"image_width\": 4.5, \"image_height\": 2, \"views\": []}", "image_width: expected a positive integer"},
+        {"{\"image_width\": 4, \"image_height\": 2, \"views\": {}}", "views: expected an array, got object"},
+        {"{\"image_width\": 4, \"image_height\": 2, \"views\": [{\"corners\": []}]}", "views[0]: missing field \"name\""},
+        {"{\"image_width\": 4, \"image_height\": 2, \"views\": [{\"name\": 7, \"corners\": []}]}",
+         "views[0].name: expected a string"},
+        {"{\"image_width\": 4, \"image_height\": 2, \"views\": [{\"name\": \"a\", \"corners\": [" + ok_corner +
+             ", [1, 2, 3]]}]}",
+         "views[0].corners[1]: expected [X, Y, u, v], got 3 elements"},
+        {"{\"image_width\": 4, \"image_height\": 2, \"views\": [{\"name\": \"a\", \"corners\": [7]}]}",
+         "views[0].corners[0]: expected [X, Y, u, v], got number"},
+        {"{\"image_width\": 4, \"image_height\": 2, \"views\": [{\"name\": \"a\", \"corners\": [[0, 0, \"1\", 2]]}]}",
+         "views[0].corners[0][2]: expected a number, got string"},
+        {"{\"image_width\": 4, \"image_height\": 2, \"views\": [{\"name\": \"a\", \"corners\": [[0, null, 1, 2]]}]}",
+         "views[0].corners[0][1]: expected a number, got null"},
+        {"{\"image_width\": 4, \"image_height\": 2, \"views\": [{\"name\": \"a\", \"corners\": [" + ok_corner,
+         "invalid JSON"},  // truncated
+        {"", "invalid JSON"},
+        {"[1, 2]", "expected a JSON object at the top level"},
+    };
+    for (const Case& c : cases) {
+        put(f, c.text);
+        const std::string msg = error_of([&] { read_observations(f); });
+        expect_error(msg, f + ": ");  // names the file
+        expect_error(msg, c.message);
+    }
+    // numbers out of double range: JSON has no inf, but 1e999 must not slip through
+    put(f, "{\"image_width\": 4, \"image_height\": 2, \"views\": [{\"name\": \"a\", \"corners\": [[1e999, 0, 1, 2]]}]}");
+    expect_error(error_of([&] { read_observations(f); }), f + ": ");
+    expect_error(error_of([&] { read_observations(dir.file("missing.json")); }), "cannot open");
+
+    // extra fields are ignored
+    put(f, "{\"image_width\": 4, \"image_height\": 2, \"camera\": \"x\", \"views\": [{\"name\": \"a\", "
+           "\"t_us\": 12, \"corners\": [" + ok_corner + "]}]}");
+    const Observations o = read_observations(f);
+    assert_int_equal(o.views.at(0).corners.size(), 1);
+    assert_true(o.views[0].corners[0].v == 20.5);
+}
+
+void test_malformed_truth(void**)
+{
+    TempDir dir;
+    SynthOptions s;
+    s.views = 2;
+    s.test_points_per_depth = 2;
+    write_truth(dir.path.string(), synthesize(s).truth);
+    const std::string truth = read_text_file(dir.file("truth.json")), points = read_text_file(dir.file("test_points.json"));
+    auto with = [&](const std::string& file, const std::string& text, const std::string& from, const std::string& to) {
+        std::string t = text;
+        const size_t at = t.find(from);
+        if (at == std::string::npos) fail_msg("\"%s\" not in %s", from.c_str(), file.c_str());
+        put(dir.file(file), t.replace(at, from.size(), to));
+        const std::string msg = error_of([&] { read_truth(dir.path.string()); });
+        put(dir.file(file), text);
+        return msg;
+    };
+    expect_error(with("truth.json", truth, "\"theta_rad\"", "\"theta\""), "lens: missing field \"theta_rad\"");
+    expect_error(with("truth.json", truth, "\"R\": [", "\"R\": [2, "), "views[0].R: expected 9 numbers, got 10");
+    expect_error(with("truth.json", truth, "\"R\": [", "\"R\": [2, 0, 0, 0, 0, 0, 0, 0, 0], \"x\": ["),
+                 "views[0].R: not a rotation matrix");
+    expect_error(with("truth.json", truth, "\"radius_px\": [0.0,", "\"radius_px\": [-5.0,"),
+                 "radius_px and shift_m must start at 0");
+    expect_error(with("test_points.json", points, "\"direction\": false", "\"direction\": 0"),
+                 "points[0].direction: expected true or false, got number");
+    expect_error(with("test_points.json", points, "\"points\"", "\"pts\""), "test_points.json: missing field \"points\"");
+    assert_int_equal(read_truth(dir.path.string()).poses.size(), 2);  // restored
+}
+
+void test_atomic_write(void**)
+{
+    TempDir dir;
+    const std::string f = dir.file("report.json");
+    write_text_atomic(f, "first\n");
+    assert_string_equal(read_text_file(f).c_str(), "first\n");
+    write_text_atomic(f, "second, longer\n");
+    assert_string_equal(read_text_file(f).c_str(), "second, longer\n");
+    assert_int_equal(dir.entries(), 1);  // no temporary left behind
+
+    // rename over a directory fails: the temporary is removed, nothing else changes
+    fs::create_directory(dir.path / "sub");
+    expect_error(error_of([&] { write_text_atomic(dir.file("sub"), "x"); }), dir.file("sub"));
+    assert_int_equal(dir.entries(), 2);
+    assert_true(fs::is_empty(dir.path / "sub"));
+
+    // parent directories are created
+    write_text_atomic(dir.file("a/b/c.json"), "{}\n");
+    assert_string_equal(read_text_file(dir.file("a/b/c.json")).c_str(), "{}\n");
+
+    // non-finite values are refused before any file is touched
+    Observations o;
+    o.image_width = o.image_height = 10;
+    o.views = {View{"v", {{0, 0, std::nan(""), 1}}}};
+    expect_error(error_of([&] { write_observations(dir.file("nan.json"), o); }), "non-finite");
+    assert_false(fs::exists(dir.file("nan.json")));
+    assert_int_equal(dir.entries(), 3);
+}
+
+}  // namespace
+
+int main()
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_observations_round_trip),
+        cmocka_unit_test(test_truth_round_trip),
+        cmocka_unit_test(test_malformed_observations),
+        cmocka_unit_test(test_malformed_truth),
+        cmocka_unit_test(test_atomic_write),
+    };
+    return cmocka_run_group_tests(tests, nullptr, nullptr);
+}
