@@ -77,7 +77,9 @@ Pose draw_pose(Rng& rng, const SynthOptions& o, const TruthModel& truth, const V
     } while (std::fabs(u / l.image_width - 0.5) > 0.55 || std::fabs(v / l.image_height - 0.5) > 0.55);
     const double theta = rho <= l.image_circle_px ? truth.theta_of_radius(rho)
                                                   : truth.theta_max() * rho / l.image_circle_px;
-    const double dist = rng.uniform(o.min_distance_m, o.max_distance_m);
+    /* log-uniform: as many views at 0.3-0.55 m as at 0.55-1 m; near views make
+       the viewpoint shift observable */
+    const double dist = o.min_distance_m * std::exp(rng.uniform(0, std::log(o.max_distance_m / o.min_distance_m)));
     const Vec3 sight = {std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta)};
 
     // Chart axes in the camera frame: Z along the line of sight (the camera

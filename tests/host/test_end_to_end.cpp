@@ -54,20 +54,35 @@ SynthResult session(uint64_t seed)
     return synthesize(o);
 }
 
-// Seed 1: measured 0.24 / 0.41 px on true corners, 0.26 / 0.45 px on
-// directions; limits leave some room, not a wish list (see docs/calibration.md
-// for the spread over seeds).
+// Seed 1: measured 0.20 / 0.34 px on true corners, 0.20 / 0.30 px on
+// directions within 85 deg; the limits leave a little room.
 void test_noncentral_recovers_truth(void**)
 {
     const SynthResult s = session(1);
     const Fit nc = fit(s, "noncentral", 6, 2);
     assert_true(nc.result.rms_px < 0.45);  // noise alone: 0.3 * sqrt(2) = 0.42 px
-    assert_true(nc.eval.principal_point_px < 0.4);
-    assert_true(nc.eval.true_pose_px.mean < 0.3);
-    assert_true(nc.eval.true_pose_px.max < 0.6);
-    assert_true(nc.eval.directions_85deg_px.max < 0.6);
+    assert_true(nc.eval.principal_point_px < 0.3);
+    assert_true(nc.eval.true_pose_px.mean < 0.25);
+    assert_true(nc.eval.true_pose_px.max < 0.45);
+    assert_true(nc.eval.directions_85deg_px.max < 0.4);
     assert_int_equal(nc.eval.true_pose_px.failed, 0);
-    for (const DepthStats& d : nc.eval.prediction) assert_true(d.error_px.mean < 0.35);
+    for (const DepthStats& d : nc.eval.prediction) assert_true(d.error_px.mean < 0.3);
+}
+
+// Ten seeds, linear initialisation alone every time: the non-central fit stays
+// within 0.45 / 1.0 px on true corners (measured worst 0.40 / 0.86) and every
+// central fit is at least 10x worse (measured 13x at least).
+void test_ten_seeds(void**)
+{
+    for (uint64_t seed = 1; seed <= 10; ++seed) {
+        std::printf("  seed %d\n", int(seed));
+        const SynthResult s = session(seed);
+        const Fit nc = fit(s, "noncentral", 6, 2);
+        const Fit c6 = fit(s, "central", 6, 0);
+        assert_true(nc.eval.true_pose_px.mean < 0.45);
+        assert_true(nc.eval.true_pose_px.max < 1.0);
+        assert_true(c6.eval.true_pose_px.mean > 10 * nc.eval.true_pose_px.mean);
+    }
 }
 
 // The paper's warning: central fits reach almost the same RMS, yet their
@@ -104,6 +119,7 @@ int main()
 {
     const CMUnitTest tests[] = {
         cmocka_unit_test(test_noncentral_recovers_truth),
+        cmocka_unit_test(test_ten_seeds),
         cmocka_unit_test(test_central_models_show_their_bias),
         cmocka_unit_test(test_shift_terms_harmless_on_central_lens),
     };
