@@ -10,6 +10,8 @@
 #   make bench                       build and run (about 10-20 s)
 #   make bench BENCH_ARGS="--points 262144 --reps 25"
 #   make bench-build                 build only
+#   make bench-calibrate             only the calibration benchmark
+#                                    (tools/bench/bench_calibrate.cpp, see below)
 #
 # Timings are printed, never checked: the target succeeds whatever the numbers.
 # SAN=1 builds go to build/bench-san (and measure the sanitizers, not the code).
@@ -19,6 +21,8 @@ BENCH_BIN      := $(BENCH_DIR)/axcam_bench
 BENCH_SRC      := tools/bench/bench.cpp
 BENCH_FIXTURES := tests/support/fixtures.c
 BENCH_ARGS     ?=
+BENCH_CAL_BIN  := $(BENCH_DIR)/axcam_bench_calibrate
+BENCH_CAL_SRC  := tools/bench/bench_calibrate.cpp
 BENCH_PKG      ?= opencv4
 # Same optimisation as the library (OPT, default -O2), single-threaded code.
 BENCH_CXXFLAGS ?= -std=c++17 $(OPT) -Wall -Wextra
@@ -28,12 +32,18 @@ BENCH_CFLAGS   ?= $(CSTD) $(OPT) -fno-math-errno -Wall -Wextra
 BENCH_CV_CFLAGS = $(shell pkg-config --cflags $(BENCH_PKG))
 BENCH_CV_LIBS   = $(shell pkg-config --libs $(BENCH_PKG))
 
-.PHONY: bench bench-build
+.PHONY: bench bench-build bench-calibrate
 
-bench: $(BENCH_BIN)
+# The runtime benchmark first, then the calibration benchmark.
+bench: $(BENCH_BIN) $(BENCH_CAL_BIN)
 	$(BENCH_BIN) $(BENCH_ARGS)
+	$(BENCH_CAL_BIN)
 
-bench-build: $(BENCH_BIN)
+bench-build: $(BENCH_BIN) $(BENCH_CAL_BIN)
+
+# The calibration benchmark alone.
+bench-calibrate: $(BENCH_CAL_BIN)
+	$(BENCH_CAL_BIN)
 
 $(BENCH_DIR)/fixtures.o: $(BENCH_FIXTURES) tests/support/fixtures.h include/axcam.h
 	@mkdir -p $(dir $@)
@@ -49,3 +59,18 @@ $(BENCH_DIR)/bench.o: $(BENCH_SRC) include/axcam.h tests/support/fixtures.h
 $(BENCH_BIN): $(BENCH_DIR)/bench.o $(BENCH_DIR)/fixtures.o $(STATIC_LIB)
 	$(CXX) $(SANFLAGS) -o $@ $(BENCH_DIR)/bench.o $(BENCH_DIR)/fixtures.o $(STATIC_LIB) \
 	    -Wl,--as-needed $(BENCH_CV_LIBS) -lm
+
+
+# ---- calibration benchmark: axcam::calibrate vs cv::fisheye::calibrate ------
+# $(BENCH_CAL_BIN) from tools/bench/bench_calibrate.cpp, linked with the host
+# tool's objects ($(HOST_OBJ), $(HOST_HEADERS), $(HOST_LIBS) = Ceres: from
+# host/host.mk, which the top-level Makefile includes before this file),
+# $(STATIC_LIB) and OpenCV. One synthetic 185 deg session, best of 3 runs.
+$(BENCH_DIR)/bench_calibrate.o: $(BENCH_CAL_SRC) $(HOST_HEADERS)
+	@mkdir -p $(dir $@)
+	@pkg-config --exists $(BENCH_PKG) || { echo "bench: pkg-config cannot find $(BENCH_PKG) (apt-get install libopencv-dev)" >&2; exit 1; }
+	$(CXX) $(BENCH_CXXFLAGS) $(SANFLAGS) -Iinclude -Ihost/src $(BENCH_CV_CFLAGS) -c $< -o $@
+
+$(BENCH_CAL_BIN): $(BENCH_DIR)/bench_calibrate.o $(HOST_OBJ) $(STATIC_LIB)
+	$(CXX) $(SANFLAGS) -o $@ $(BENCH_DIR)/bench_calibrate.o $(HOST_OBJ) $(STATIC_LIB) \
+	    -Wl,--as-needed $(BENCH_CV_LIBS) $(HOST_LIBS)
