@@ -2,6 +2,7 @@
 // input with clear messages, project/unproject over stdin, info, and the exact
 // OCamCalib import (cam2world to 1e-9 in double).
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -24,6 +25,9 @@ extern "C" {
 
 namespace {
 
+// A folder of this process's own, so that parallel runs cannot collide.
+const std::string dir = "/tmp/axcam-cli-test-" + std::to_string(getpid());
+
 struct Run {
     int status;
     std::string out;  // stdout and stderr
@@ -31,7 +35,7 @@ struct Run {
 
 Run run(const std::string& args, const std::string& input = "")
 {
-    const std::string in = "/tmp/axcam-cli-test.in";
+    const std::string in = dir + "/stdin.txt";
     std::ofstream(in) << input;
     const std::string cmd = std::string(AXCAM_BIN) + " " + args + " < " + in + " 2>&1";
     FILE* p = popen(cmd.c_str(), "r");
@@ -45,7 +49,6 @@ Run run(const std::string& args, const std::string& input = "")
 
 bool contains(const Run& r, const char* s) { return r.out.find(s) != std::string::npos; }
 
-const std::string dir = "/tmp/axcam-cli-test";
 
 void test_help_and_usage(void**)
 {
