@@ -13,6 +13,7 @@
 
 #include "axcam.h"
 #include "model_math.hpp"
+#include "support/ocamcalib_reference.h"
 
 // CMocka last: its macros (fail, ...) clash with the C++ library.
 #include <cstdarg>
@@ -124,18 +125,12 @@ void test_convert_ocamcalib_exact(void**)
     axc_params p;
     assert_int_equal(axc_params_read_file(&p, (dir + "/ocam.axc").c_str()), AXC_OK);
     const axcam::Intrinsics<double> m = axcam::intrinsics_from_params(p);
-    const double ss[5] = {-2.063866e+02, 0.0, 2.165610e-03, -4.495456e-06, 1.810639e-08};
-    const double xc = 241.019976, yc = 385.783141, c = 0.998881, d = -0.042038, e = 0.045079;
     double worst = 0;
     for (int row = 0; row < 480; row += 8)
         for (int col = 0; col < 748; col += 8) {
-            const double invdet = 1 / (c - d * e);
-            const double xp = invdet * ((row - xc) - d * (col - yc)), yp = invdet * (-e * (row - xc) + c * (col - yc));
-            const double rho = std::hypot(xp, yp);
-            double zp = ss[0], rk = 1;
-            for (int k = 1; k < 5; ++k) zp += (rk *= rho) * ss[k];
-            const double n = std::sqrt(xp * xp + yp * yp + zp * zp);
-            const double ocam[3] = {yp / n, xp / n, -zp / n};  // in Axcam's frame
+            double r[3];
+            ocam_cam2world(row, col, r);
+            const double ocam[3] = {r[1], r[0], -r[2]};  // in Axcam's frame
             const double uv[2] = {double(col), double(row)};
             double origin[3], dir3[3];
             if (!axcam::unproject(m, uv, origin, dir3)) continue;
