@@ -44,11 +44,11 @@ SHARED_LIB := $(BUILD)/libaxcam.so.$(VERSION)
 all: lib
 lib: $(STATIC_LIB) $(BUILD)/libaxcam.so
 
-$(BUILD)/%.o: %.c include/axcam.h $(wildcard src/*.h)
+$(BUILD)/%.o: %.c include/axcam.h include/axcam_map.h $(wildcard src/*.h)
 	@mkdir -p $(dir $@)
 	$(CC) $(ALL_CFLAGS) -c $< -o $@
 
-$(BUILD)/pic/%.o: %.c include/axcam.h $(wildcard src/*.h)
+$(BUILD)/pic/%.o: %.c include/axcam.h include/axcam_map.h $(wildcard src/*.h)
 	@mkdir -p $(dir $@)
 	$(CC) $(ALL_CFLAGS) -fPIC -fvisibility=hidden -c $< -o $@
 
@@ -105,7 +105,7 @@ demo: $(AXCAM_BIN) example
 # ---- install ---------------------------------------------------------------
 install: lib
 	install -d $(DESTDIR)$(INCDIR) $(DESTDIR)$(LIBDIR) $(DESTDIR)$(LIBDIR)/pkgconfig
-	install -m 644 include/axcam.h $(DESTDIR)$(INCDIR)/axcam.h
+	install -m 644 include/axcam.h include/axcam_map.h $(DESTDIR)$(INCDIR)/
 	install -m 644 $(STATIC_LIB) $(DESTDIR)$(LIBDIR)/libaxcam.a
 	install -m 755 $(SHARED_LIB) $(DESTDIR)$(LIBDIR)/libaxcam.so.$(VERSION)
 	ln -sf libaxcam.so.$(VERSION) $(DESTDIR)$(LIBDIR)/libaxcam.so.$(SONAME_MAJOR)

@@ -119,7 +119,7 @@ AXC_API const char *axc_version_string(void);
 /* parameter file */
 #define AXC_E_TRUNCATED       (-20) /* buffer shorter than the header or the declared length */
 #define AXC_E_BAD_MAGIC       (-21) /* not an Axcam parameter file */
-#define AXC_E_VERSION         (-22) /* format major version this reader does not know */
+#define AXC_E_VERSION         (-22) /* file format major version this reader does not know */
 #define AXC_E_OVERSIZED       (-23) /* declared length above AXC_FILE_MAX_SIZE */
 #define AXC_E_TRAILING_DATA   (-24) /* buffer longer than the declared length */
 #define AXC_E_CRC             (-25) /* CRC-32 mismatch: corrupt file */
@@ -128,6 +128,14 @@ AXC_API const char *axc_version_string(void);
 #define AXC_E_DUPLICATE_RECORD (-28)
 #define AXC_E_MISSING_RECORD  (-29) /* a required record is absent */
 #define AXC_E_IO              (-30) /* file helpers only: open/read/write/rename failed */
+/* tables, maps and images (axcam_map.h) */
+#define AXC_E_BAD_VIEW        (-40) /* unknown view or depth kind, bad focal, rotation or depth */
+#define AXC_E_BAD_MAP         (-41) /* unknown map kind, bad grid, or a map (file) whose
+                                       header does not match its sizes */
+#define AXC_E_MAP_RANGE       (-42) /* source coordinates do not fit the fixed-point format */
+#define AXC_E_BAD_IMAGE       (-43) /* unknown pixel format, stride too small, odd size where
+                                       the format needs even, or size not the map's */
+#define AXC_E_ALIGNMENT       (-44) /* buffer not aligned as the function requires */
 
 /* Short English text for an error code; never NULL. */
 AXC_API const char *axc_strerror(int code);

@@ -28,17 +28,22 @@ const char *axc_strerror(int code)
     case AXC_E_BAD_IMAGE_SIZE: return "image width or height is 0 or too large";
     case AXC_E_NONFINITE_PARAM: return "a parameter is NaN or infinite";
     case AXC_E_PARAM_RANGE: return "a parameter does not fit in a float";
-    case AXC_E_TRUNCATED: return "parameter file truncated";
-    case AXC_E_BAD_MAGIC: return "not an Axcam parameter file (bad magic)";
-    case AXC_E_VERSION: return "parameter file format version not supported";
+    case AXC_E_TRUNCATED: return "file truncated";
+    case AXC_E_BAD_MAGIC: return "not an Axcam parameter or map file (bad magic)";
+    case AXC_E_VERSION: return "file format version not supported";
     case AXC_E_OVERSIZED: return "parameter file larger than AXC_FILE_MAX_SIZE";
-    case AXC_E_TRAILING_DATA: return "data after the declared end of the parameter file";
-    case AXC_E_CRC: return "parameter file CRC-32 mismatch (corrupt)";
+    case AXC_E_TRAILING_DATA: return "data after the declared end of the file";
+    case AXC_E_CRC: return "file CRC-32 mismatch (corrupt)";
     case AXC_E_BAD_RECORD: return "malformed record in the parameter file";
     case AXC_E_UNKNOWN_RECORD: return "unknown required record in the parameter file";
     case AXC_E_DUPLICATE_RECORD: return "duplicate record in the parameter file";
     case AXC_E_MISSING_RECORD: return "required record missing from the parameter file";
     case AXC_E_IO: return "file input/output error";
+    case AXC_E_BAD_VIEW: return "virtual view unknown, or bad focal length, rotation or depth";
+    case AXC_E_BAD_MAP: return "map kind or grid unknown, or map header inconsistent with its sizes";
+    case AXC_E_MAP_RANGE: return "source coordinates do not fit the map's fixed-point format";
+    case AXC_E_BAD_IMAGE: return "image format unknown, stride too small, odd size, or size not the map's";
+    case AXC_E_ALIGNMENT: return "buffer not aligned as required";
     default: return "unknown error code";
     }
 }

@@ -28,7 +28,8 @@ static void test_version_and_errors(void **state)
                          AXC_E_TRUNCATED, AXC_E_BAD_MAGIC, AXC_E_VERSION, AXC_E_OVERSIZED,
                          AXC_E_TRAILING_DATA, AXC_E_CRC, AXC_E_BAD_RECORD,
                          AXC_E_UNKNOWN_RECORD, AXC_E_DUPLICATE_RECORD,
-                         AXC_E_MISSING_RECORD, AXC_E_IO};
+                         AXC_E_MISSING_RECORD, AXC_E_IO, AXC_E_BAD_VIEW, AXC_E_BAD_MAP,
+                         AXC_E_MAP_RANGE, AXC_E_BAD_IMAGE, AXC_E_ALIGNMENT};
     const size_t n = sizeof codes / sizeof codes[0];
     for (size_t i = 0; i < n; ++i) {
         assert_string_not_equal(axc_strerror(codes[i]), axc_strerror(12345));

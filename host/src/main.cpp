@@ -110,7 +110,9 @@ const char* synth_help =
     "  --lens   fisheye185 (185 deg, 2448x2048, ~10 mm viewpoint shift; default),\n"
     "           fisheye185-central (same, no shift), fullframe16mm\n"
     "  --views  number of chart views (36)    --noise  pixel noise sigma (0.3)\n"
-    "  --seed   random seed (1)   --board COLSxROWS inner corners (14x10)   --square M (0.04)\n";
+    "  --seed   random seed (1)   --board COLSxROWS inner corners (14x10)   --square M (0.04)\n"
+    "  --distance MIN:MAX  camera to board centre, metres (0.3:1)\n"
+    "  --tilt DEG          largest board tilt away from the line of sight (60)\n";
 
 int cmd_synth(const Args& a)
 {
@@ -122,6 +124,10 @@ int cmd_synth(const Args& a)
     o.square_m = a.number("square", o.square_m);
     if (a.has("board") && std::sscanf(a.get("board").c_str(), "%dx%d", &o.board_cols, &o.board_rows) != 2)
         throw std::invalid_argument("--board expects COLSxROWS, e.g. 14x10");
+    if (a.has("distance") &&
+        std::sscanf(a.get("distance").c_str(), "%lf:%lf", &o.min_distance_m, &o.max_distance_m) != 2)
+        throw std::invalid_argument("--distance expects MIN:MAX in metres, e.g. 0.3:1");
+    o.max_tilt_deg = a.number("tilt", o.max_tilt_deg);
     if (!a.has("output")) throw std::invalid_argument("synth: -o DIR is required");
     if (o.views < 1 || o.noise_px < 0) throw std::invalid_argument("synth: --views >= 1 and --noise >= 0");
     const std::string dir = a.get("output");

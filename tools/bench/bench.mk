@@ -34,12 +34,19 @@ BENCH_CV_LIBS   = $(shell pkg-config --libs $(BENCH_PKG))
 
 .PHONY: bench bench-build bench-calibrate
 
-# The runtime benchmark first, then the calibration benchmark.
-bench: $(BENCH_BIN) $(BENCH_CAL_BIN)
+# Table and map benchmarks: every other tools/bench/bench_NAME.cpp is one
+# program, build/bench/axcam_bench_NAME, built like bench.cpp (runtime +
+# fixtures + OpenCV) and run after it.
+BENCH_TABLE_SRC  := $(sort $(filter-out $(BENCH_CAL_SRC),$(wildcard tools/bench/bench_*.cpp)))
+BENCH_TABLE_BINS := $(patsubst tools/bench/bench_%.cpp,$(BENCH_DIR)/axcam_bench_%,$(BENCH_TABLE_SRC))
+
+# The runtime benchmark first, then tables and maps, then calibration.
+bench: $(BENCH_BIN) $(BENCH_TABLE_BINS) $(BENCH_CAL_BIN)
 	$(BENCH_BIN) $(BENCH_ARGS)
+	@set -e; for b in $(BENCH_TABLE_BINS); do $$b; done
 	$(BENCH_CAL_BIN)
 
-bench-build: $(BENCH_BIN) $(BENCH_CAL_BIN)
+bench-build: $(BENCH_BIN) $(BENCH_TABLE_BINS) $(BENCH_CAL_BIN)
 
 # The calibration benchmark alone.
 bench-calibrate: $(BENCH_CAL_BIN)
@@ -60,6 +67,14 @@ $(BENCH_BIN): $(BENCH_DIR)/bench.o $(BENCH_DIR)/fixtures.o $(STATIC_LIB)
 	$(CXX) $(SANFLAGS) -o $@ $(BENCH_DIR)/bench.o $(BENCH_DIR)/fixtures.o $(STATIC_LIB) \
 	    -Wl,--as-needed $(BENCH_CV_LIBS) -lm
 
+
+$(BENCH_DIR)/bench_%.o: tools/bench/bench_%.cpp include/axcam.h include/axcam_map.h tests/support/fixtures.h
+	@mkdir -p $(dir $@)
+	@pkg-config --exists $(BENCH_PKG) || { echo "bench: pkg-config cannot find $(BENCH_PKG) (apt-get install libopencv-dev)" >&2; exit 1; }
+	$(CXX) $(BENCH_CXXFLAGS) $(SANFLAGS) -Iinclude -Itests $(BENCH_CV_CFLAGS) -c $< -o $@
+
+$(BENCH_DIR)/axcam_bench_%: $(BENCH_DIR)/bench_%.o $(BENCH_DIR)/fixtures.o $(STATIC_LIB)
+	$(CXX) $(SANFLAGS) -o $@ $< $(BENCH_DIR)/fixtures.o $(STATIC_LIB) -Wl,--as-needed $(BENCH_CV_LIBS) -lm
 
 # ---- calibration benchmark: axcam::calibrate vs cv::fisheye::calibrate ------
 # $(BENCH_CAL_BIN) from tools/bench/bench_calibrate.cpp, linked with the host

@@ -4,7 +4,8 @@
 #
 # usage: check-m4-objects.sh [-m LIBM_A] [-k "SYMBOLS"] [-b TEXT_BUDGET] [-B] OBJECT...
 #   -m LIBM_A       newlib's libm.a for this multilib: any of its functions
-#                   referenced by the objects (other than sqrtf, fabsf) fails
+#                   referenced by the objects (other than sqrtf, fabsf, and
+#                   sinf, cosf for the views of the map builder) fails
 #   -k "SYMBOLS"    device footprint: the .text a firmware using only these
 #                   functions links (ld -r --gc-sections -u SYMBOL...)
 #   -K "SYMBOLS"    another footprint, reported only (no budget)
@@ -17,7 +18,7 @@
 #   - references a soft-float double helper (__aeabi_dadd, __aeabi_f2d,
 #     __aeabi_dcmp*, __adddf3, __extendsfdf2, ...): double arithmetic that
 #     the single-precision FPU cannot do,
-#   - references a libm function other than sqrtf/fabsf (those two should
+#   - references a libm function other than sqrtf/fabsf/sinf/cosf (the first two should
 #     be inlined as vsqrt.f32/vabs.f32 with -fno-math-errno anyway),
 #   - references malloc/free/calloc/realloc (or their _r/sbrk relatives),
 #   - has a non-empty .data section (initialised writable data).
@@ -188,8 +189,8 @@ for o in "$@"; do
     heap=$(grep -E '^(malloc|free|calloc|realloc|reallocarray|aligned_alloc|memalign|posix_memalign|valloc|pvalloc|_malloc_r|_free_r|_calloc_r|_realloc_r|sbrk|_sbrk|_sbrk_r)$' "$tmp/undef" | tr '\n' ' ')
     [ -n "$heap" ] && fail "$o uses the heap: $heap"
 
-    lm=$(comm -12 "$tmp/undef" "$tmp/libm" | grep -v -E '^(sqrtf|fabsf)$' | tr '\n' ' ')
-    [ -n "$lm" ] && fail "$o calls libm functions (only sqrtf/fabsf allowed): $lm"
+    lm=$(comm -12 "$tmp/undef" "$tmp/libm" | grep -v -E '^(sqrtf|fabsf|sinf|cosf)$' | tr '\n' ' ')
+    [ -n "$lm" ] && fail "$o calls libm functions (only sqrtf, fabsf, sinf, cosf allowed): $lm"
 
     inl=$(grep -E '^(sqrtf|fabsf)$' "$tmp/undef" | tr '\n' ' ')
     [ -n "$inl" ] && echo "note: $o calls $inl out of line (expected inline vsqrt/vabs with -fno-math-errno)"
@@ -197,7 +198,7 @@ done
 
 echo
 if [ "$status" -eq 0 ]; then
-    echo "check-m4-objects: OK (no soft double, no libm beyond sqrtf/fabsf, no heap, no .data)"
+    echo "check-m4-objects: OK (no soft double, no libm beyond sqrtf, fabsf, sinf, cosf, no heap, no .data)"
 else
     echo "check-m4-objects: FAILED"
 fi
