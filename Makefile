@@ -101,6 +101,12 @@ demo: $(AXCAM_BIN) example
 	    --report $(DEMO_DIR)/report.json
 	$(AXCAM_BIN) eval $(DEMO_DIR)/camera.axc --truth $(DEMO_DIR) --report $(DEMO_DIR)/report.json
 	$(AXCAM_BIN) info $(DEMO_DIR)/camera.axc
+	$(AXCAM_BIN) render --truth $(DEMO_DIR) -o $(DEMO_DIR)/room.png
+	$(AXCAM_BIN) undistort $(DEMO_DIR)/camera.axc --view perspective --fov 120 --size 1200x900 \
+	    $(DEMO_DIR)/room.png -o $(DEMO_DIR)/undistorted/perspective \
+	    --export-map $(DEMO_DIR)/undistorted/perspective.axm
+	$(AXCAM_BIN) undistort $(DEMO_DIR)/camera.axc --view cylindrical --fov 220 --size 1600x800 \
+	    $(DEMO_DIR)/room.png -o $(DEMO_DIR)/undistorted/cylindrical
 
 # ---- install ---------------------------------------------------------------
 install: lib
@@ -122,11 +128,12 @@ help:
 	@echo "make demo         the host tool: simulate a 185 deg session, calibrate, evaluate"
 	@echo "make test         CMocka suite on the host, then on aarch64 and Cortex-M4F under qemu"
 	@echo "make test SAN=1   the same with the host build under ASan+UBSan"
-	@echo "make cross        cross builds + size report; make cross-test runs them"
+	@echo "make cross        cross builds + size report + the firmware example on qemu; make cross-test runs the tests"
 	@echo "make bench        benchmarks against OpenCV"
 	@echo "make fuzz         libFuzzer on the parameter-file loader (FUZZ_SECONDS=60)"
 	@echo "make install PREFIX=/usr DESTDIR=pkg"
 
 -include tools/cross/cross.mk
+-include examples/firmware-m4/firmware.mk
 -include tools/bench/bench.mk
 -include tools/fuzz/fuzz.mk

@@ -6,10 +6,14 @@
 
 HOST_SRC      := $(sort $(filter-out host/src/main.cpp,$(wildcard host/src/*.cpp)))
 HOST_OBJ      := $(patsubst %.cpp,$(BUILD)/%.o,$(HOST_SRC))
-HOST_HEADERS  := $(wildcard host/src/*.hpp) include/axcam.h
-HOST_CXXFLAGS := -std=c++17 $(OPT) -Wall -Wextra -Iinclude -Ihost/src -I/usr/include/eigen3 \
-                 $(SANFLAGS) $(CXXFLAGS)
-HOST_LIBS     := -lceres -lglog -lgflags -lpthread -lm
+HOST_HEADERS  := $(wildcard host/src/*.hpp) include/axcam.h include/axcam_map.h
+# OpenCV only for image files (imgcodecs) in the host tool; the runtime never
+# sees it. Recursive (=): pkg-config runs only when the host tool is built.
+HOST_CV_CFLAGS = $(shell pkg-config --cflags opencv4)
+HOST_CV_LIBS   = -lopencv_imgcodecs -lopencv_imgproc -lopencv_core
+HOST_CXXFLAGS = -std=c++17 $(OPT) -Wall -Wextra -Iinclude -Ihost/src -I/usr/include/eigen3 \
+                $(HOST_CV_CFLAGS) $(SANFLAGS) $(CXXFLAGS)
+HOST_LIBS     = -lceres -lglog -lgflags $(HOST_CV_LIBS) -lpthread -lm
 HOST_TESTS    := $(sort $(wildcard tests/host/test_*.cpp))
 HOST_TEST_BIN := $(patsubst tests/host/%.cpp,$(BUILD)/tests/host/%,$(HOST_TESTS))
 AXCAM_BIN     := $(BUILD)/axcam

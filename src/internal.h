@@ -38,4 +38,23 @@ static inline float axc__angle_coordinate(float R, float Z)
 /* +0 or -0, tested on the bits (no double arithmetic on single-precision FPUs). */
 int axc__f64_is_zero(double value);
 
+/* Views and maps (view.c, map_build.c). The view is checked by the caller. */
+struct axc_view;
+/* View pixel -> view-frame direction e (not unit length for PERSPECTIVE and
+   CYLINDRICAL); AXC_E_OUT_OF_FOV where the view pixel has no direction. */
+int axc__view_direction(const struct axc_view *view, float x, float y, float e[3]);
+/* Camera-frame direction d = rotation e (e_z: the view-frame z of e) -> source
+   pixel under the view's depth assumption; every failure is AXC_E_OUT_OF_FOV. */
+int axc__view_project(const axc_model *model, const struct axc_view *view,
+                      const float d[3], float e_z, float source_pixel[2]);
+/* Both of the above: view pixel -> source pixel. */
+int axc__view_source(const axc_model *model, const struct axc_view *view, float x,
+                     float y, float source_pixel[2]);
+
+#ifndef AXC_NO_STDIO
+/* Hosted: writes size bytes to path atomically (temporary file in the same
+   folder, fsync, rename); AXC_E_IO on failure. */
+int axc__write_file_atomic(const char *path, const void *data, size_t size);
+#endif
+
 #endif

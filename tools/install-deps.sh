@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages that Axcam's build, tests, cross targets,
 # fuzzing and benchmarks need. Run as root (or with sudo available).
-#   tools/install-deps.sh          everything `make demo`, `make test` and `make fuzz` need
-#   tools/install-deps.sh --bench  also OpenCV, for `make bench`
+#   tools/install-deps.sh          everything `make demo`, `make test`, `make fuzz` and
+#                                  `make bench` need (OpenCV: image files in the host
+#                                  tool, and the peer the benchmarks measure against)
 set -euo pipefail
 
 packages=(
@@ -11,9 +12,8 @@ packages=(
   gcc-aarch64-linux-gnu libc6-dev-arm64-cross libcmocka-dev:arm64
   qemu-user-static qemu-system-arm
   clang-14 libclang-rt-14-dev
-  g++ libceres-dev nlohmann-json3-dev python3
+  g++ libceres-dev nlohmann-json3-dev libopencv-dev python3
 )
-if [ "${1:-}" = "--bench" ]; then packages+=(libopencv-dev); fi
 
 as_root() { if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi; }
 

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "model_math.hpp"
+#include "pose_fit.hpp"
 #include "truth_lens.hpp"
 
 namespace axcam {
@@ -79,6 +81,28 @@ double rotation_angle_deg(const Pose& a, const Pose& b)
     return std::acos(std::max(-1.0, std::min(1.0, (tr - 1) / 2))) * 180 / M_PI;
 }
 
+// Per held-out view: pose fitted to the noisy corners (from the true pose),
+// then the distance of each predicted corner from its exact pixel.
+ErrorStats heldout_error(const Projector& project, const Truth& truth)
+{
+    std::vector<double> err;
+    int failed = 0;
+    for (const HeldOutView& h : truth.heldout_views) {
+        Pose pose;
+        if (!fit_pose(h.observed, project, h.pose, pose)) {
+            failed += int(h.exact.size());
+            continue;
+        }
+        for (const Corner& c : h.exact) {
+            double P[3], uv[2];
+            apply_pose(pose, c.X, c.Y, P);
+            if (!project(P, uv)) ++failed;
+            else err.push_back(std::hypot(uv[0] - c.u, uv[1] - c.v));
+        }
+    }
+    return error_stats(err, failed);
+}
+
 }  // namespace
 
 Evaluation evaluate(const axc_params& fitted, const Truth& truth, const Observations& observations,
@@ -134,6 +158,13 @@ Evaluation evaluate(const axc_params& fitted, const Truth& truth, const Observat
         else within85.push_back(std::hypot(uv[0] - t.u, uv[1] - t.v));
     }
     e.directions_85deg_px = error_stats(within85, failed85);
+
+    e.heldout_refit_px = heldout_error(
+        [im = intrinsics_from_params(fitted)](const double P[3], double uv[2]) { return project_point(im, P, uv); },
+        truth);
+    const TruthModel true_model(truth.lens);
+    e.heldout_refit_truth_px = heldout_error(
+        [&true_model](const double P[3], double uv[2]) { return true_model.project(P, false, uv); }, truth);
 
     const char* names[] = {"0.3", "0.5", "1", "3", "inf"};
     const double depths[] = {0.3, 0.5, 1, 3, 0};

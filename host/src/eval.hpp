@@ -29,6 +29,10 @@ struct Evaluation {
     ErrorStats true_pose_px;        // true chart corners at true poses, fitted model
     std::vector<DepthStats> prediction;  // held-out points per depth class
     ErrorStats directions_85deg_px;      // held-out directions up to 85 deg incidence
+    // Held-out views (truth.heldout_views), each view's pose re-fitted to its
+    // noisy corners with the model, then its exact pixels predicted: with the
+    // fitted model and, as the reference, with the true lens.
+    ErrorStats heldout_refit_px, heldout_refit_truth_px;
 };
 
 ErrorStats error_stats(std::vector<double> values, int failed = 0);

@@ -194,6 +194,35 @@ Truth read_truth(const std::string& dir)
             t.view_names.push_back(d.str(views[i], w, "name"));
             t.poses.push_back(p);
         }
+        if (d.root().contains("heldout_views")) {
+            const json& held = d.array(d.root(), "", "heldout_views");
+            for (size_t i = 0; i < held.size(); ++i) {
+                const std::string w = Doc::at("heldout_views", i);
+                HeldOutView h;
+                h.name = d.str(held[i], w, "name");
+                const std::vector<double> R = d.numbers(held[i], w, "R", 9), tr = d.numbers(held[i], w, "t", 3);
+                std::copy(R.begin(), R.end(), h.pose.R.begin());
+                std::copy(tr.begin(), tr.end(), h.pose.t.begin());
+                const json& corners = d.array(held[i], w, "corners");
+                for (size_t k = 0; k < corners.size(); ++k) {
+                    const std::string wc = Doc::at(Doc::at(w, "corners"), k);
+                    if (!corners[k].is_array() || corners[k].size() != 6)
+                        d.fail(wc, "expected [X, Y, u, v, u_exact, v_exact]");
+                    double x[6];
+                    for (size_t m = 0; m < 6; ++m) x[m] = d.number(corners[k][m], Doc::at(wc, m));
+                    Corner o, e;
+                    o.X = e.X = x[0];
+                    o.Y = e.Y = x[1];
+                    o.u = x[2];
+                    o.v = x[3];
+                    e.u = x[4];
+                    e.v = x[5];
+                    h.observed.push_back(o);
+                    h.exact.push_back(e);
+                }
+                t.heldout_views.push_back(std::move(h));
+            }
+        }
     }
     const Doc d((fs::path(dir) / "test_points.json").string());
     const json& points = d.array(d.root(), "", "points");
@@ -378,6 +407,19 @@ void write_truth(const std::string& dir, const Truth& t)
     truth["views"] = ojson::array();
     for (size_t i = 0; i < t.poses.size(); ++i)
         truth["views"].push_back(pose_json(t.poses[i], i < t.view_names.size() ? t.view_names[i] : ""));
+    if (!t.heldout_views.empty()) {
+        truth["heldout_views"] = ojson::array();
+        for (const HeldOutView& h : t.heldout_views) {
+            ojson v = pose_json(h.pose, h.name), corners = ojson::array();
+            if (h.observed.size() != h.exact.size()) throw std::invalid_argument("held-out view: corner lists differ");
+            for (size_t k = 0; k < h.observed.size(); ++k) {
+                const Corner &o = h.observed[k], &e = h.exact[k];
+                corners.push_back(finite_array(std::array<double, 6>{{o.X, o.Y, o.u, o.v, e.u, e.v}}, "corner"));
+            }
+            v["corners"] = std::move(corners);
+            truth["heldout_views"].push_back(std::move(v));
+        }
+    }
 
     ojson points = ojson::array();
     for (const TestPoint& p : t.test_points) {

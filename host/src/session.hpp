@@ -58,11 +58,21 @@ struct TestPoint {
     double u = 0, v = 0;
 };
 
+// A chart view kept out of the calibration: its noisy detections (what a
+// detector would report) and the exact pixels of the same corners, same order.
+struct HeldOutView {
+    std::string name;
+    Pose pose;
+    std::vector<Corner> observed;
+    std::vector<Corner> exact;
+};
+
 struct Truth {
     TruthLens lens;
     std::vector<Pose> poses;         // one per view of observations.json, same order
     std::vector<std::string> view_names;  // the views' names, same order (empty: unnamed)
     std::vector<TestPoint> test_points;
+    std::vector<HeldOutView> heldout_views;  // truth.json "heldout_views" (optional)
 };
 
 }  // namespace axcam

@@ -136,7 +136,8 @@ void check(const SynthOptions& o)
     if (!(o.min_distance_m > 0 && o.min_distance_m <= o.max_distance_m) || !std::isfinite(o.max_distance_m))
         throw std::invalid_argument("synth: need 0 < min distance <= max distance");
     if (!(o.max_tilt_deg >= 0 && o.max_tilt_deg < 80)) throw std::invalid_argument("synth: tilt in [0, 80) deg");
-    if (o.min_corners < 1 || o.test_points_per_depth < 0) throw std::invalid_argument("synth: bad counts");
+    if (o.min_corners < 1 || o.test_points_per_depth < 0 || o.heldout_views < 0)
+        throw std::invalid_argument("synth: bad counts");
 }
 
 // Held-out points: pixels uniform over the part of the image circle inside the
@@ -188,11 +189,12 @@ SynthResult synthesize(const SynthOptions& o)
     const Vec3 board_centre = {(o.board_cols - 1) * o.square_m / 2, (o.board_rows - 1) * o.square_m / 2, 0};
     const long max_attempts = 1000L * o.views;
 
-    for (long attempt = 0; int(r.observations.views.size()) < o.views; ++attempt) {
-        if (attempt >= max_attempts)
-            throw std::runtime_error("synth: cannot place the chart views (board too large for the distances?)");
-        const Pose pose = draw_pose(pose_rng, o, truth, board_centre);
-        View view;
+    // One view: a pose, the corners it sees (exact pixels), then the noisy
+    // detections. False if too few corners are visible (the caller redraws).
+    auto draw_view = [&](Rng& prng, Rng& nrng, Pose& pose, View& exact, View& noisy) {
+        pose = draw_pose(prng, o, truth, board_centre);
+        exact.corners.clear();
+        noisy.corners.clear();
         for (int j = 0; j < o.board_rows; ++j) {
             for (int i = 0; i < o.board_cols; ++i) {
                 Corner c;
@@ -205,26 +207,53 @@ SynthResult synthesize(const SynthOptions& o)
                     continue;
                 c.u = uv[0];
                 c.v = uv[1];
-                view.corners.push_back(c);
+                exact.corners.push_back(c);
             }
         }
-        if (int(view.corners.size()) < o.min_corners) continue;
-
-        // Noise after the visibility decision: noise_rng is consumed the same
-        // way for every noise level. A noisy corner off the sensor is dropped.
-        std::vector<Corner> noisy;
-        for (Corner c : view.corners) {
-            c.u += o.noise_px * noise_rng.normal();
-            c.v += o.noise_px * noise_rng.normal();
-            if (in_image(lens, c.u, c.v)) noisy.push_back(c);
+        if (int(exact.corners.size()) < o.min_corners) return false;
+        // Noise after the visibility decision: the noise stream is consumed the
+        // same way for every noise level. A noisy corner off the sensor is dropped.
+        std::vector<Corner> kept;
+        for (const Corner& e : exact.corners) {
+            Corner c = e;
+            c.u += o.noise_px * nrng.normal();
+            c.v += o.noise_px * nrng.normal();
+            if (in_image(lens, c.u, c.v)) {
+                noisy.corners.push_back(c);
+                kept.push_back(e);
+            }
         }
+        exact.corners = kept;
+        return true;
+    };
+
+    for (long attempt = 0; int(r.observations.views.size()) < o.views; ++attempt) {
+        if (attempt >= max_attempts)
+            throw std::runtime_error("synth: cannot place the chart views (board too large for the distances?)");
+        Pose pose;
+        View exact, view;
+        if (!draw_view(pose_rng, noise_rng, pose, exact, view)) continue;
         char name[32];
         std::snprintf(name, sizeof name, "view_%03zu", r.observations.views.size());
         view.name = name;
-        view.corners = noisy;
         r.observations.views.push_back(view);
         r.truth.poses.push_back(pose);
         r.truth.view_names.push_back(view.name);
+    }
+    // Held-out views: the same kind of session, drawn from streams of their
+    // own, so the calibration data do not depend on how many are kept out.
+    Rng heldout_pose_rng(o.seed ^ 0x8cb92ba72f3d8dd7ull), heldout_noise_rng(o.seed ^ 0x5851f42d4c957f2dull);
+    for (long attempt = 0; int(r.truth.heldout_views.size()) < o.heldout_views; ++attempt) {
+        if (attempt >= 1000L * o.heldout_views) throw std::runtime_error("synth: cannot place the held-out views");
+        HeldOutView h;
+        View exact, noisy;
+        if (!draw_view(heldout_pose_rng, heldout_noise_rng, h.pose, exact, noisy)) continue;
+        char name[32];
+        std::snprintf(name, sizeof name, "heldout_%03zu", r.truth.heldout_views.size());
+        h.name = name;
+        h.observed = noisy.corners;
+        h.exact = exact.corners;
+        r.truth.heldout_views.push_back(std::move(h));
     }
     r.truth.test_points = test_points(truth, o, test_rng);
     return r;

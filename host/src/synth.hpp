@@ -23,6 +23,7 @@ struct SynthOptions {
     double max_tilt_deg = 60;         // board normal away from the line of sight
     int min_corners = 15;             // views with fewer visible corners are redrawn
     int test_points_per_depth = 500;  // for each of 0.3, 0.5, 1, 3 m and infinity
+    int heldout_views = 12;           // chart views kept out of observations.json
 };
 
 struct SynthResult {

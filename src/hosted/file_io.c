@@ -1,10 +1,12 @@
-/* Hosted helpers: read a parameter file, write one atomically. */
+/* Hosted helpers: read a parameter file, write one atomically
+   (axc__write_file_atomic, atomic_write.c). */
 #define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 #include "axcam.h"
+#include "../internal.h"
 
 int axc_params_read_file(axc_params *params, const char *path)
 {
@@ -31,27 +33,5 @@ int axc_params_write_file(const axc_params *params, const char *path)
     unsigned char buf[AXC_FILE_MAX_SIZE];
     int err = axc_params_encode(params, buf, sizeof buf, 0);
     if (err) return err;
-
-    const size_t len = strlen(path);
-    char *tmp = (char *)malloc(len + 16);
-    if (!tmp) return AXC_E_IO;
-    memcpy(tmp, path, len);
-    memcpy(tmp + len, ".tmp-XXXXXX", 12);
-    const int fd = mkstemp(tmp);
-    if (fd < 0) { free(tmp); return AXC_E_IO; }
-    size_t done = 0;
-    while (done < size) {
-        const ssize_t w = write(fd, buf + done, size - done);
-        if (w <= 0) break;
-        done += (size_t)w;
-    }
-    /* Data reaches the disk before the name points at it. */
-    const int ok = done == size && fsync(fd) == 0;
-    if (close(fd) != 0 || !ok || rename(tmp, path) != 0) {
-        unlink(tmp);
-        free(tmp);
-        return AXC_E_IO;
-    }
-    free(tmp);
-    return AXC_OK;
+    return axc__write_file_atomic(path, buf, size);
 }

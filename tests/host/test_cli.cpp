@@ -7,11 +7,16 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <iterator>
+#include <vector>
 #include <fstream>
 #include <sstream>
 #include <string>
 
 #include "axcam.h"
+#include "axcam_map.h"
+#include "image_io.hpp"
 #include "model_math.hpp"
 #include "support/ocamcalib_reference.h"
 
@@ -55,7 +60,8 @@ void test_help_and_usage(void**)
 {
     assert_int_equal(run("--help").status, 0);
     assert_int_equal(run("").status, 2);
-    for (const char* c : {"synth", "calibrate", "eval", "project", "unproject", "info", "convert"}) {
+    for (const char* c :
+         {"synth", "calibrate", "eval", "project", "unproject", "info", "convert", "undistort", "render"}) {
         const Run r = run(std::string(c) + " --help");
         assert_int_equal(r.status, 0);
         assert_true(contains(r, "usage: axcam"));
@@ -142,6 +148,105 @@ void test_convert_ocamcalib_exact(void**)
     assert_int_equal(r.status, 1);
 }
 
+// axcam render + undistort on the example camera: the PNG is the view's size,
+// its pixels are the source image sampled where the runtime's exact map says
+// (bilinear, within 1 grey level: the map is rounded to 1/32 px), the map file
+// decodes, and bad input is reported.
+void test_undistort(void**)
+{
+    const std::string root = std::string(AXC_TEST_SOURCE_DIR) + "/..";
+    const std::string cam = dir + "/undistort.axc", image = dir + "/room.png";
+    Run r = run("convert --from ocamcalib " + root + "/examples/ocamcalib_fisheye2.txt -o " + cam);
+    assert_int_equal(r.status, 0);
+    r = run("render " + cam + " --supersampling 2 -o " + image);
+    assert_int_equal(r.status, 0);
+    r = run("undistort " + cam + " --view perspective --fov 100 --size 320x240 " + image + " -o " + dir +
+            "/undistorted --export-map " + dir + "/view.axm");
+    if (r.status) std::printf("%s\n", r.out.c_str());
+    assert_int_equal(r.status, 0);
+    const axcam::Image out = axcam::read_image(dir + "/undistorted/room.png");
+    const axcam::Image src = axcam::read_image(image);
+    {
+        // The render: the centre of a light and of a dark square of the front
+        // wall (z = 3 m, squares of 0.25 m, levels 190 and 45 on that face),
+        // projected by the model, show those levels.
+        axc_params cp;
+        axc_model cm;
+        assert_int_equal(axc_params_read_file(&cp, cam.c_str()), AXC_OK);
+        assert_int_equal(axc_model_init(&cm, &cp), AXC_OK);
+        const float light[3] = {0.125f, 0.125f, 3.0f}, dark[3] = {0.375f, 0.125f, 3.0f};
+        float ul[2], ud[2];
+        assert_int_equal(axc_project(&cm, light, ul, nullptr), AXC_OK);
+        assert_int_equal(axc_project(&cm, dark, ud, nullptr), AXC_OK);
+        auto level = [&](const float uv[2]) {
+            return int(src.pixels[size_t(std::lround(uv[1])) * src.width + size_t(std::lround(uv[0]))]);
+        };
+        assert_int_equal(src.width, 748);
+        assert_int_equal(level(ul), 190);
+        assert_int_equal(level(ud), 45);
+    }
+    assert_int_equal(out.width, 320);
+    assert_int_equal(out.height, 240);
+    assert_int_equal(out.format, AXC_PIXEL_GREY);
+
+    axc_params p;
+    axc_model m;
+    axc_view v;
+    assert_int_equal(axc_params_read_file(&p, cam.c_str()), AXC_OK);
+    assert_int_equal(axc_model_init(&m, &p), AXC_OK);
+    assert_int_equal(axc_view_init(&v, AXC_VIEW_PERSPECTIVE, 320, 240, 100.0f), AXC_OK);
+    int checked = 0;
+    double worst = 0;
+    for (int y = 0; y < 240; y += 7)
+        for (int x = 0; x < 320; x += 7) {
+            const float vp[2] = {float(x), float(y)};
+            float sp[2];
+            if (axc_view_source_pixel(&m, &v, vp, sp)) continue;
+            const int x0 = int(std::floor(sp[0])), y0 = int(std::floor(sp[1]));
+            if (x0 < 0 || y0 < 0 || x0 + 1 >= int(src.width) || y0 + 1 >= int(src.height)) continue;
+            const double a = sp[0] - x0, b = sp[1] - y0;
+            auto at = [&](int xx, int yy) { return double(src.pixels[size_t(yy) * src.width + xx]); };
+            const double want = (1 - b) * ((1 - a) * at(x0, y0) + a * at(x0 + 1, y0)) +
+                                b * ((1 - a) * at(x0, y0 + 1) + a * at(x0 + 1, y0 + 1));
+            worst = std::fmax(worst, std::fabs(out.pixels[size_t(y) * 320 + x] - want));
+            ++checked;
+        }
+    std::printf("  undistort: %d pixels checked against the exact map, worst %.2f grey levels\n", checked, worst);
+    assert_true(checked > 1000);
+    // 1/32 px of map rounding on an edge of 255 levels per pixel is ~8 levels
+    // at worst; a smooth image region gives < 1. The bound is the former.
+    assert_true(worst <= 8.5);
+
+    std::ifstream f(dir + "/view.axm", std::ios::binary);
+    std::vector<char> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    std::vector<uint32_t> aligned((bytes.size() + 3) / 4);
+    std::memcpy(aligned.data(), bytes.data(), bytes.size());
+    axc_map map;
+    assert_int_equal(axc_map_decode(&map, aligned.data(), bytes.size()), AXC_OK);
+    assert_int_equal(map.width, 320);
+    assert_int_equal(map.source_width, 748);
+
+    r = run("undistort " + cam + " /nonexistent.png -o " + dir + "/u2");
+    assert_int_equal(r.status, 1);
+    assert_true(contains(r, "/nonexistent.png"));
+    axcam::Image small;
+    small.format = AXC_PIXEL_GREY;
+    small.width = 10;
+    small.height = 10;
+    small.pixels.assign(100, 7);
+    axcam::write_png(dir + "/small.png", small);
+    r = run("undistort " + cam + " " + dir + "/small.png -o " + dir + "/u2");
+    assert_int_equal(r.status, 1);
+    assert_true(contains(r, "the camera's is 748x480"));
+    r = run("undistort " + cam + " --view sideways " + image + " -o " + dir + "/u2");
+    assert_int_equal(r.status, 2);
+    r = run("undistort " + cam + " --depth -1 " + image + " -o " + dir + "/u2");
+    assert_int_equal(r.status, 2);
+    r = run("undistort " + cam + " --view perspective --fov 200 " + image + " -o " + dir + "/u2");
+    assert_int_equal(r.status, 2);
+    assert_true(contains(r, "view:"));
+}
+
 }  // namespace
 
 int main()
@@ -152,6 +257,7 @@ int main()
         cmocka_unit_test(test_bad_input_gets_clear_errors),
         cmocka_unit_test(test_synth_calibrate_eval_project),
         cmocka_unit_test(test_convert_ocamcalib_exact),
+        cmocka_unit_test(test_undistort),
     };
     const int failed = cmocka_run_group_tests(tests, nullptr, nullptr);
     std::system(("rm -rf " + dir).c_str());

@@ -28,19 +28,21 @@ struct Fit {
     Evaluation eval;
 };
 
-Fit fit(const SynthResult& s, const std::string& model, int dist, int shift)
+Fit fit(const SynthResult& s, const std::string& model, int dist, int shift, const std::string& sensor = "homography")
 {
     CalibrationOptions o;
     o.model = model;
+    o.sensor = sensor;
     o.dist_params = dist;
     o.shift_params = shift;
     Fit f{calibrate(s.observations, o), {}};
     f.eval = evaluate(f.result.params, s.truth, s.observations, f.result.poses);
     std::printf("  %-10s %d+%d: rms %.3f px, principal point %.3f px, true corners %.3f / %.3f px, "
-                "directions <= 85 deg %.3f / %.3f px, 0.3 m %.3f px\n",
+                "directions <= 85 deg %.3f / %.3f px, 0.3 m %.3f px, held-out %.3f px (true lens %.3f)\n",
                 model.c_str(), dist, shift, f.result.rms_px, f.eval.principal_point_px,
                 f.eval.true_pose_px.mean, f.eval.true_pose_px.max, f.eval.directions_85deg_px.mean,
-                f.eval.directions_85deg_px.max, f.eval.prediction[0].error_px.mean);
+                f.eval.directions_85deg_px.max, f.eval.prediction[0].error_px.mean, f.eval.heldout_refit_px.mean,
+                f.eval.heldout_refit_truth_px.mean);
     return f;
 }
 
@@ -99,6 +101,27 @@ void test_central_models_show_their_bias(void**)
     assert_true(c6.eval.prediction[0].error_px.mean > 10 * nc.eval.prediction[0].error_px.mean);
 }
 
+// Held-out views, poses re-fitted (mrcal's measure): the true lens itself
+// gives the noise floor of a 6-parameter pose fit from ~110 corners at
+// 0.3 px (measured 0.054 px on seed 1). The 6 + 2 fit is 19 % above it (the
+// truth is not in the model family: 6 even terms leave a model error), a
+// fit with one more distortion term and the affine sensor 6 % (measured
+// 1.19 and 1.06); a central fit is far off even with its poses re-fitted.
+void test_heldout_views(void**)
+{
+    const SynthResult s = session(1);
+    const Fit nc = fit(s, "noncentral", 6, 2);
+    const Fit nc7 = fit(s, "noncentral", 7, 2, "affine");
+    const Fit c6 = fit(s, "central", 6, 0);
+    const double floor_px = nc.eval.heldout_refit_truth_px.mean;
+    assert_true(floor_px > 0.03 && floor_px < 0.08);
+    assert_int_equal(nc.eval.heldout_refit_px.failed, 0);
+    assert_true(nc.eval.heldout_refit_px.count > 12 * 15);
+    assert_true(nc.eval.heldout_refit_px.mean < 1.3 * floor_px);
+    assert_true(nc7.eval.heldout_refit_px.mean < 1.1 * floor_px);
+    assert_true(c6.eval.heldout_refit_px.mean > 3 * nc.eval.heldout_refit_px.mean);
+}
+
 // On the lens without a shift the shift terms change nothing that matters.
 void test_shift_terms_harmless_on_central_lens(void**)
 {
@@ -121,6 +144,7 @@ int main()
         cmocka_unit_test(test_noncentral_recovers_truth),
         cmocka_unit_test(test_ten_seeds),
         cmocka_unit_test(test_central_models_show_their_bias),
+        cmocka_unit_test(test_heldout_views),
         cmocka_unit_test(test_shift_terms_harmless_on_central_lens),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);

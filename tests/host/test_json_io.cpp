@@ -121,6 +121,21 @@ void test_truth_round_trip(void**)
         assert_true(p.X == q.X && p.Y == q.Y && p.Z == q.Z && p.u == q.u && p.v == q.v);
         assert_true(p.at_infinity == q.at_infinity && p.depth_m == q.depth_m);
     }
+    assert_int_equal(t.heldout_views.size(), r.truth.heldout_views.size());
+    assert_true(!t.heldout_views.empty());
+    for (size_t i = 0; i < t.heldout_views.size(); ++i) {
+        const HeldOutView &p = r.truth.heldout_views[i], &q = t.heldout_views[i];
+        assert_string_equal(p.name.c_str(), q.name.c_str());
+        assert_true(p.pose.R == q.pose.R && p.pose.t == q.pose.t);
+        assert_int_equal(p.observed.size(), q.observed.size());
+        assert_int_equal(p.exact.size(), q.exact.size());
+        for (size_t k = 0; k < p.exact.size(); ++k) {
+            assert_true(p.observed[k].X == q.observed[k].X && p.observed[k].u == q.observed[k].u &&
+                        p.observed[k].v == q.observed[k].v);
+            assert_true(p.exact[k].X == q.exact[k].X && p.exact[k].Y == q.exact[k].Y &&
+                        p.exact[k].u == q.exact[k].u && p.exact[k].v == q.exact[k].v);
+        }
+    }
 }
 
 void test_malformed_observations(void**)

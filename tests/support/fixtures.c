@@ -122,3 +122,10 @@ void fixture_params(int which, axc_params *p)
     default: memset(p, 0, sizeof *p);
     }
 }
+
+int fixture_model(int which, axc_model *out)
+{
+    axc_params p;
+    fixture_params(which, &p);
+    return axc_model_init(out, &p);
+}

@@ -17,6 +17,8 @@ enum {
 
 const char *fixture_name(int which);
 void fixture_params(int which, axc_params *out);
+/* fixture_params + axc_model_init; returns axc_model_init's code. */
+int fixture_model(int which, axc_model *out);
 
 /* The OCamCalib file text the FIXTURE_OCAMCALIB values come from. */
 extern const char fixture_ocamcalib_text[];

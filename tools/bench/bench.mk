@@ -56,7 +56,7 @@ $(BENCH_DIR)/fixtures.o: $(BENCH_FIXTURES) tests/support/fixtures.h include/axca
 	@mkdir -p $(dir $@)
 	$(CC) $(BENCH_CFLAGS) $(SANFLAGS) -Iinclude -Itests -c $< -o $@
 
-$(BENCH_DIR)/bench.o: $(BENCH_SRC) include/axcam.h tests/support/fixtures.h
+$(BENCH_DIR)/bench.o: $(BENCH_SRC) include/axcam.h tests/support/fixtures.h tools/bench/bench_support.hpp
 	@mkdir -p $(dir $@)
 	@pkg-config --exists $(BENCH_PKG) || { echo "bench: pkg-config cannot find $(BENCH_PKG) (apt-get install libopencv-dev)" >&2; exit 1; }
 	$(CXX) $(BENCH_CXXFLAGS) $(SANFLAGS) -Iinclude -Itests $(BENCH_CV_CFLAGS) -c $< -o $@
@@ -68,7 +68,7 @@ $(BENCH_BIN): $(BENCH_DIR)/bench.o $(BENCH_DIR)/fixtures.o $(STATIC_LIB)
 	    -Wl,--as-needed $(BENCH_CV_LIBS) -lm
 
 
-$(BENCH_DIR)/bench_%.o: tools/bench/bench_%.cpp include/axcam.h include/axcam_map.h tests/support/fixtures.h
+$(BENCH_DIR)/bench_%.o: tools/bench/bench_%.cpp include/axcam.h include/axcam_map.h tests/support/fixtures.h tools/bench/bench_support.hpp
 	@mkdir -p $(dir $@)
 	@pkg-config --exists $(BENCH_PKG) || { echo "bench: pkg-config cannot find $(BENCH_PKG) (apt-get install libopencv-dev)" >&2; exit 1; }
 	$(CXX) $(BENCH_CXXFLAGS) $(SANFLAGS) -Iinclude -Itests $(BENCH_CV_CFLAGS) -c $< -o $@

@@ -8,7 +8,8 @@
 #                   sinf, cosf for the views of the map builder) fails
 #   -k "SYMBOLS"    device footprint: the .text a firmware using only these
 #                   functions links (ld -r --gc-sections -u SYMBOL...)
-#   -K "SYMBOLS"    another footprint, reported only (no budget)
+#   -K "SYMBOLS"    another footprint, reported only (no budget); may be given
+#                   more than once; LABEL=SYM,SYM,... names the part in the summary
 #   -b TEXT_BUDGET  .text bytes allowed for the footprint (or, without -k,
 #                   for all objects together)
 #   -B              make going over TEXT_BUDGET a failure (default: warning)
@@ -40,7 +41,7 @@ while getopts m:k:K:b:B opt; do
     case $opt in
         m) LIBM=$OPTARG ;;
         k) KEEP=$OPTARG ;;
-        K) KEEP_INFO=$OPTARG ;;
+        K) KEEP_INFO="$KEEP_INFO${KEEP_INFO:+|}$OPTARG" ;;
         b) BUDGET=$OPTARG ;;
         B) ENFORCE=1 ;;
         *) echo "usage: $0 [-m libm.a] [-k symbols] [-K symbols] [-b text_budget] [-B] object..." >&2; exit 2 ;;
@@ -119,7 +120,28 @@ footprint() {
 budget_what="all core objects"
 budget_text=$tot_text
 if [ -n "$KEEP_INFO" ]; then
-    footprint "$KEEP_INFO" "$@" || echo "WARNING: could not link the footprint of $KEEP_INFO"
+    parts=
+    old_ifs=$IFS
+    IFS='|'
+    for group in $KEEP_INFO; do
+        IFS=$old_ifs
+        case $group in
+            *=*) label=$(echo "${group%%=*}" | tr '_' ' '); syms=$(echo "${group#*=}" | tr ',' ' ') ;;
+            *) label=$group; syms=$group ;;
+        esac
+        if footprint "$syms" "$@"; then
+            read -r part_text < "$tmp/fptext"
+            parts="$parts$(printf '  %-40s %6d' "$label" "$part_text")
+"
+        else
+            echo "WARNING: could not link the footprint of $syms"
+        fi
+        IFS='|'
+    done
+    IFS=$old_ifs
+    echo
+    echo "== flash (.text) a firmware links for each part (ld --gc-sections)"
+    printf '%s' "$parts"
 fi
 if [ -n "$KEEP" ]; then
     if footprint "$KEEP" "$@"; then

@@ -55,6 +55,15 @@ M4_LD      ?= arm-none-eabi-ld
 # M4_RUNTIME_SYMS: the whole device runtime, reported without a budget.
 M4_FOOTPRINT_SYMS ?= axc_model_load
 M4_RUNTIME_SYMS   ?= axc_model_load axc_project axc_project_direction axc_unproject
+# Each part a firmware may link, reported (no budget): LABEL=SYM,SYM,...
+# (underscores in LABEL print as spaces).
+M4_PART_SYMS ?= projection=axc_model_load,axc_project,axc_project_direction,axc_unproject \
+                ray_table=axc_ray_table_build,axc_ray_table_lookup \
+                projection_table=axc_projection_table_build,axc_projection_table_project \
+                map_build_(all_views)=axc_view_init,axc_map_build \
+                map_file=axc_map_decode \
+                remap_(all_formats)=axc_image_init,axc_remap \
+                undistort_on_device=axc_model_load,axc_view_init,axc_map_build,axc_image_init,axc_remap
 M4_TEXT_BUDGET    ?= 4096
 M4_ENFORCE_BUDGET ?= 1
 
@@ -146,7 +155,7 @@ $(A64_LIB): $(A64_CORE_OBJ)
 
 cross-check-m4: $(M4_LIB) $(CROSS_DIR)/check-m4-objects.sh
 	@NM=$(M4_NM) SIZE=$(M4_SIZE) LD=$(M4_LD) sh $(CROSS_DIR)/check-m4-objects.sh \
-	    -m '$(M4_LIBM)' -K '$(M4_RUNTIME_SYMS)' -k '$(M4_FOOTPRINT_SYMS)' -b $(M4_TEXT_BUDGET) \
+	    -m '$(M4_LIBM)' $(foreach p,$(M4_PART_SYMS),-K '$(p)') -k '$(M4_FOOTPRINT_SYMS)' -b $(M4_TEXT_BUDGET) \
 	    $(if $(filter 1,$(M4_ENFORCE_BUDGET)),-B) \
 	    $(M4_CORE_OBJ)
 

@@ -1,21 +1,29 @@
-# tools/fuzz/fuzz.mk — libFuzzer on the parameter-file loader; included by the
-# top Makefile (which defines CORE_SRC).
+# tools/fuzz/fuzz.mk — libFuzzer on the parameter-file loader and on the map-file
+# decoder; included by the top Makefile (which defines CORE_SRC).
 #
-#   make fuzz                  build, then fuzz for FUZZ_SECONDS (default 60)
+#   make fuzz                  build, then fuzz the parameter file for FUZZ_SECONDS
+#                              (default 60), then the map file (make fuzz-map)
+#   make fuzz-map              only the map file: fuzz_map_file for
+#                              FUZZ_MAP_SECONDS (default FUZZ_SECONDS) over
+#                              tools/fuzz/corpus-map/ + build/fuzz/corpus-map/
 #   make fuzz FUZZ_SECONDS=600 FUZZ_FLAGS='-jobs=2 -workers=2'
-#   make fuzz-regress          run the fuzz target once over tools/fuzz/corpus/
-#                              (no fuzzing; a quick check for CI)
+#   make fuzz-regress          run the fuzz targets once over tools/fuzz/corpus/
+#                              and tools/fuzz/corpus-map/ (no fuzzing; a quick
+#                              check for CI)
 #   make fuzz-merge            fold inputs of the working corpus that add new
 #                              edges (-use_counters=0 keeps the set small) into
 #                              tools/fuzz/corpus/; commit them by hand, keep it
 #                              under 100 files / 200 KB
 #   make fuzz-seeds            regenerate the seed-*.axc files of tools/fuzz/corpus/
 #                              with make_corpus (fixtures + hand-made edge cases)
+#   make fuzz-map-seeds        regenerate tools/fuzz/corpus-map/seed-*.axm with
+#                              make_map_corpus (small maps of both kinds)
 #
 # The committed seeds (tools/fuzz/corpus/) and freshly generated seeds
 # (build/fuzz/seeds/) are copied into the working corpus build/fuzz/corpus/,
 # which accumulates across runs; crashes go to build/fuzz/artifacts/.
 # Reproduce one with:  build/fuzz/fuzz_param_file build/fuzz/artifacts/crash-...
+# (map target: build/fuzz/fuzz_map_file build/fuzz/artifacts-map/crash-...)
 
 FUZZ_CC       ?= clang-14
 FUZZ_CFLAGS   ?= -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -Iinclude -Itests
@@ -31,14 +39,53 @@ FUZZ_SEEDS    := tools/fuzz/corpus
 FUZZ_CORPUS   := $(FUZZ_DIR)/corpus
 FUZZ_DICT     := tools/fuzz/param_file.dict
 FUZZ_CORE_SRC := $(or $(CORE_SRC),$(sort $(wildcard src/*.c)))
-FUZZ_HEADERS  := include/axcam.h $(wildcard src/*.h)
+FUZZ_HEADERS  := include/axcam.h include/axcam_map.h $(wildcard src/*.h)
 FUZZ_COMMON   := -rss_limit_mb=2048 -max_len=4096
 FUZZ_ASAN     := ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:allocator_may_return_null=0 \
                  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 
-.PHONY: fuzz fuzz-bin fuzz-regress fuzz-merge fuzz-seeds
+# The map-file target: maps are larger than parameter files (a FULL map is
+# 6 bytes per pixel), so a longer max_len.
+FUZZ_MAP_BIN     := $(FUZZ_DIR)/fuzz_map_file
+FUZZ_MAP_GEN     := $(FUZZ_DIR)/make_map_corpus
+FUZZ_MAP_SEEDS   := tools/fuzz/corpus-map
+FUZZ_MAP_CORPUS  := $(FUZZ_DIR)/corpus-map
+FUZZ_MAP_SECONDS ?= $(FUZZ_SECONDS)
+FUZZ_MAP_COMMON  := -rss_limit_mb=2048 -max_len=16384
 
-fuzz-bin: $(FUZZ_BIN) $(FUZZ_GEN)
+.PHONY: fuzz fuzz-bin fuzz-regress fuzz-merge fuzz-seeds fuzz-map fuzz-map-seeds
+
+fuzz-bin: $(FUZZ_BIN) $(FUZZ_GEN) $(FUZZ_MAP_BIN) $(FUZZ_MAP_GEN)
+
+$(FUZZ_MAP_BIN): tools/fuzz/fuzz_map_file.c $(FUZZ_CORE_SRC) $(FUZZ_HEADERS) tools/fuzz/fuzz.mk
+	@mkdir -p $(dir $@)
+	$(FUZZ_CC) $(FUZZ_CFLAGS) $(FUZZ_DEFS) tools/fuzz/fuzz_map_file.c $(FUZZ_CORE_SRC) -lm -o $@
+
+$(FUZZ_MAP_GEN): tools/fuzz/make_map_corpus.c tests/support/fixtures.c tests/support/fixtures.h \
+                 $(FUZZ_CORE_SRC) $(FUZZ_HEADERS) tools/fuzz/fuzz.mk
+	@mkdir -p $(dir $@)
+	$(FUZZ_CC) $(FUZZ_GEN_CFLAGS) tools/fuzz/make_map_corpus.c tests/support/fixtures.c \
+	    $(FUZZ_CORE_SRC) -lm -o $@
+
+# Recipe of the map campaign, shared by `fuzz` (after the parameter file) and
+# `fuzz-map`.
+define fuzz_map_run
+	@mkdir -p $(FUZZ_MAP_CORPUS) $(FUZZ_DIR)/seeds-map $(FUZZ_DIR)/artifacts-map
+	@$(FUZZ_MAP_GEN) $(FUZZ_DIR)/seeds-map > $(FUZZ_DIR)/seeds-map.log || \
+	    { cat $(FUZZ_DIR)/seeds-map.log; echo "warning: make_map_corpus failed (see above)"; }
+	@cp $(FUZZ_DIR)/seeds-map/* $(FUZZ_MAP_CORPUS)/ 2>/dev/null || true
+	@if [ -n "$$(ls -A $(FUZZ_MAP_SEEDS) 2>/dev/null)" ]; then cp $(FUZZ_MAP_SEEDS)/* $(FUZZ_MAP_CORPUS)/; fi
+	$(FUZZ_ASAN) $(FUZZ_MAP_BIN) -max_total_time=$(FUZZ_MAP_SECONDS) $(FUZZ_MAP_COMMON) \
+	    -artifact_prefix=$(FUZZ_DIR)/artifacts-map/ -print_final_stats=1 $(FUZZ_FLAGS) $(FUZZ_MAP_CORPUS)
+endef
+
+fuzz-map: $(FUZZ_MAP_BIN) $(FUZZ_MAP_GEN)
+	$(fuzz_map_run)
+
+fuzz-map-seeds: $(FUZZ_MAP_GEN)
+	@mkdir -p $(FUZZ_MAP_SEEDS)
+	rm -f $(FUZZ_MAP_SEEDS)/seed-*.axm
+	$(FUZZ_MAP_GEN) $(FUZZ_MAP_SEEDS)
 
 $(FUZZ_BIN): tools/fuzz/fuzz_param_file.c $(FUZZ_CORE_SRC) $(FUZZ_HEADERS) tools/fuzz/fuzz.mk
 	@mkdir -p $(dir $@)
@@ -50,7 +97,7 @@ $(FUZZ_GEN): tools/fuzz/make_corpus.c tests/support/fixtures.c tests/support/fix
 	$(FUZZ_CC) $(FUZZ_GEN_CFLAGS) tools/fuzz/make_corpus.c tests/support/fixtures.c \
 	    $(FUZZ_CORE_SRC) -lm -o $@
 
-fuzz: $(FUZZ_BIN) $(FUZZ_GEN)
+fuzz: $(FUZZ_BIN) $(FUZZ_GEN) $(FUZZ_MAP_BIN) $(FUZZ_MAP_GEN)
 	@mkdir -p $(FUZZ_CORPUS) $(FUZZ_DIR)/seeds $(FUZZ_DIR)/artifacts
 	@$(FUZZ_GEN) $(FUZZ_DIR)/seeds > $(FUZZ_DIR)/seeds.log || \
 	    { cat $(FUZZ_DIR)/seeds.log; echo "warning: make_corpus: seeds with unexpected results (see above)"; }
@@ -58,13 +105,19 @@ fuzz: $(FUZZ_BIN) $(FUZZ_GEN)
 	@if [ -n "$$(ls -A $(FUZZ_SEEDS) 2>/dev/null)" ]; then cp $(FUZZ_SEEDS)/* $(FUZZ_CORPUS)/; fi
 	$(FUZZ_ASAN) $(FUZZ_BIN) -max_total_time=$(FUZZ_SECONDS) $(FUZZ_COMMON) -dict=$(FUZZ_DICT) \
 	    -artifact_prefix=$(FUZZ_DIR)/artifacts/ -print_final_stats=1 $(FUZZ_FLAGS) $(FUZZ_CORPUS)
+	$(fuzz_map_run)
 
-fuzz-regress: $(FUZZ_BIN)
+fuzz-regress: $(FUZZ_BIN) $(FUZZ_MAP_BIN)
 	@files=$$(find $(FUZZ_SEEDS) -type f ! -name '.*' | sort); \
 	if [ -z "$$files" ]; then echo "fuzz-regress: $(FUZZ_SEEDS) is empty"; exit 1; fi; \
 	$(FUZZ_ASAN) $(FUZZ_BIN) $(FUZZ_COMMON) $$files > $(FUZZ_DIR)/regress.log 2>&1 || \
 	    { cat $(FUZZ_DIR)/regress.log; echo "fuzz-regress: FAILED"; exit 1; }; \
 	echo "fuzz-regress: $$(echo "$$files" | wc -l) inputs OK"
+	@files=$$(find $(FUZZ_MAP_SEEDS) -type f ! -name '.*' | sort); \
+	if [ -z "$$files" ]; then echo "fuzz-regress: $(FUZZ_MAP_SEEDS) is empty"; exit 1; fi; \
+	$(FUZZ_ASAN) $(FUZZ_MAP_BIN) $(FUZZ_MAP_COMMON) $$files > $(FUZZ_DIR)/regress-map.log 2>&1 || \
+	    { cat $(FUZZ_DIR)/regress-map.log; echo "fuzz-regress: map FAILED"; exit 1; }; \
+	echo "fuzz-regress: $$(echo "$$files" | wc -l) map inputs OK"
 
 fuzz-merge: $(FUZZ_BIN)
 	@test -d $(FUZZ_CORPUS) || { echo "fuzz-merge: no $(FUZZ_CORPUS); run make fuzz first"; exit 1; }
