@@ -130,7 +130,7 @@ help:
 	@echo "make test SAN=1   the same with the host build under ASan+UBSan"
 	@echo "make cross        cross builds + size report + the firmware example on qemu; make cross-test runs the tests"
 	@echo "make bench        benchmarks against OpenCV"
-	@echo "make fuzz         libFuzzer on the parameter-file loader (FUZZ_SECONDS=60)"
+	@echo "make fuzz         libFuzzer on the parameter-file and map-file loaders (FUZZ_SECONDS=60 each)"
 	@echo "make install PREFIX=/usr DESTDIR=pkg"
 
 -include tools/cross/cross.mk
