@@ -106,7 +106,7 @@ ErrorStats heldout_error(const Projector& project, const Truth& truth)
 }  // namespace
 
 Evaluation evaluate(const axc_params& fitted, const Truth& truth, const Observations& observations,
-                    const std::vector<Pose>& fitted_poses)
+                    const std::vector<Pose>& fitted_poses, const std::vector<bool>* fitted_used)
 {
     const axc_model m = load_model(fitted);
     Evaluation e;
@@ -116,7 +116,8 @@ Evaluation evaluate(const axc_params& fitted, const Truth& truth, const Observat
     std::vector<double> rot, trans, pose_px, reproj;
     int pose_failed = 0, reproj_failed = 0;
     for (size_t j = 0; j < truth.poses.size() && j < observations.views.size(); ++j) {
-        if (j < fitted_poses.size()) {
+        const bool has_pose = j < fitted_poses.size() && (!fitted_used || (j < fitted_used->size() && (*fitted_used)[j]));
+        if (has_pose) {
             rot.push_back(rotation_angle_deg(fitted_poses[j], truth.poses[j]));
             double dt = 0;
             for (int i = 0; i < 3; ++i) dt += std::pow(fitted_poses[j].t[i] - truth.poses[j].t[i], 2);
@@ -124,7 +125,7 @@ Evaluation evaluate(const axc_params& fitted, const Truth& truth, const Observat
         }
         for (const Corner& c : observations.views[j].corners) {
             double P[3], uv_true[2];
-            if (j < fitted_poses.size()) {
+            if (has_pose) {
                 apply_pose(fitted_poses[j], c.X, c.Y, P);
                 const float Pf[3] = {float(P[0]), float(P[1]), float(P[2])};
                 float uv[2];

@@ -39,7 +39,9 @@ ErrorStats error_stats(std::vector<double> values, int failed = 0);
 
 // fitted_poses may be empty (pose columns are then left at zero counts);
 // observations are the calibration's, for the true-pose prediction error.
+// fitted_used (optional, same length as fitted_poses): views without a
+// fitted pose (not used by the calibration) are left out of the pose columns.
 Evaluation evaluate(const axc_params& fitted, const Truth& truth, const Observations& observations,
-                    const std::vector<Pose>& fitted_poses);
+                    const std::vector<Pose>& fitted_poses, const std::vector<bool>* fitted_used = nullptr);
 
 }  // namespace axcam

@@ -7,6 +7,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "rng.hpp"
 #include "truth_lens.hpp"
 
 namespace axcam {
@@ -16,30 +17,6 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 using Vec3 = std::array<double, 3>;
 
-// Portable random numbers: the engine is specified bit for bit by the
-// standard, the std:: distributions are not.
-class Rng {
-public:
-    explicit Rng(uint64_t seed) : engine_(seed) {}
-    double uniform() { return double(engine_() >> 11) * 0x1p-53; }  // [0, 1)
-    double uniform(double a, double b) { return a + (b - a) * uniform(); }
-    double normal()  // Box-Muller, both outputs used
-    {
-        if (has_spare_) {
-            has_spare_ = false;
-            return spare_;
-        }
-        const double r = std::sqrt(-2 * std::log(1 - uniform())), a = 2 * kPi * uniform();
-        spare_ = r * std::sin(a);
-        has_spare_ = true;
-        return r * std::cos(a);
-    }
-
-private:
-    std::mt19937_64 engine_;
-    double spare_ = 0;
-    bool has_spare_ = false;
-};
 
 Vec3 cross(const Vec3& a, const Vec3& b)
 {

@@ -12,6 +12,8 @@
 #   make bench-build                 build only
 #   make bench-calibrate             only the calibration benchmark
 #                                    (tools/bench/bench_calibrate.cpp, see below)
+#   make bench-detect                only the chart detection benchmark
+#                                    (tools/bench/bench_detect.cpp, see below)
 #
 # Timings are printed, never checked: the target succeeds whatever the numbers.
 # SAN=1 builds go to build/bench-san (and measure the sanitizers, not the code).
@@ -23,6 +25,8 @@ BENCH_FIXTURES := tests/support/fixtures.c
 BENCH_ARGS     ?=
 BENCH_CAL_BIN  := $(BENCH_DIR)/axcam_bench_calibrate
 BENCH_CAL_SRC  := tools/bench/bench_calibrate.cpp
+BENCH_DET_BIN  := $(BENCH_DIR)/axcam_bench_detect
+BENCH_DET_SRC  := tools/bench/bench_detect.cpp
 BENCH_PKG      ?= opencv4
 # Same optimisation as the library (OPT, default -O2), single-threaded code.
 BENCH_CXXFLAGS ?= -std=c++17 $(OPT) -Wall -Wextra
@@ -32,25 +36,31 @@ BENCH_CFLAGS   ?= $(CSTD) $(OPT) -fno-math-errno -Wall -Wextra
 BENCH_CV_CFLAGS = $(shell pkg-config --cflags $(BENCH_PKG))
 BENCH_CV_LIBS   = $(shell pkg-config --libs $(BENCH_PKG))
 
-.PHONY: bench bench-build bench-calibrate
+.PHONY: bench bench-build bench-calibrate bench-detect
 
 # Table and map benchmarks: every other tools/bench/bench_NAME.cpp is one
 # program, build/bench/axcam_bench_NAME, built like bench.cpp (runtime +
 # fixtures + OpenCV) and run after it.
-BENCH_TABLE_SRC  := $(sort $(filter-out $(BENCH_CAL_SRC),$(wildcard tools/bench/bench_*.cpp)))
+BENCH_TABLE_SRC  := $(sort $(filter-out $(BENCH_CAL_SRC) $(BENCH_DET_SRC),$(wildcard tools/bench/bench_*.cpp)))
 BENCH_TABLE_BINS := $(patsubst tools/bench/bench_%.cpp,$(BENCH_DIR)/axcam_bench_%,$(BENCH_TABLE_SRC))
 
-# The runtime benchmark first, then tables and maps, then calibration.
-bench: $(BENCH_BIN) $(BENCH_TABLE_BINS) $(BENCH_CAL_BIN)
+# The runtime benchmark first, then tables and maps, then calibration, then
+# chart detection.
+bench: $(BENCH_BIN) $(BENCH_TABLE_BINS) $(BENCH_CAL_BIN) $(BENCH_DET_BIN)
 	$(BENCH_BIN) $(BENCH_ARGS)
 	@set -e; for b in $(BENCH_TABLE_BINS); do $$b; done
 	$(BENCH_CAL_BIN)
+	$(BENCH_DET_BIN)
 
-bench-build: $(BENCH_BIN) $(BENCH_TABLE_BINS) $(BENCH_CAL_BIN)
+bench-build: $(BENCH_BIN) $(BENCH_TABLE_BINS) $(BENCH_CAL_BIN) $(BENCH_DET_BIN)
 
 # The calibration benchmark alone.
 bench-calibrate: $(BENCH_CAL_BIN)
 	$(BENCH_CAL_BIN)
+
+# The detection benchmark alone.
+bench-detect: $(BENCH_DET_BIN)
+	$(BENCH_DET_BIN)
 
 $(BENCH_DIR)/fixtures.o: $(BENCH_FIXTURES) tests/support/fixtures.h include/axcam.h
 	@mkdir -p $(dir $@)
@@ -88,4 +98,17 @@ $(BENCH_DIR)/bench_calibrate.o: $(BENCH_CAL_SRC) $(HOST_HEADERS)
 
 $(BENCH_CAL_BIN): $(BENCH_DIR)/bench_calibrate.o $(HOST_OBJ) $(STATIC_LIB)
 	$(CXX) $(SANFLAGS) -o $@ $(BENCH_DIR)/bench_calibrate.o $(HOST_OBJ) $(STATIC_LIB) \
+	    -Wl,--as-needed $(BENCH_CV_LIBS) $(HOST_LIBS)
+
+# ---- detection benchmark: axcam::detect_view vs cv::findChessboardCornersSB -
+# $(BENCH_DET_BIN) from tools/bench/bench_detect.cpp, linked like the
+# calibration benchmark (host objects, $(STATIC_LIB), OpenCV, $(HOST_LIBS)).
+# Rendered 2448x2048 fisheye views of a full board, ms per image.
+$(BENCH_DIR)/bench_detect.o: $(BENCH_DET_SRC) $(HOST_HEADERS)
+	@mkdir -p $(dir $@)
+	@pkg-config --exists $(BENCH_PKG) || { echo "bench: pkg-config cannot find $(BENCH_PKG) (apt-get install libopencv-dev)" >&2; exit 1; }
+	$(CXX) $(BENCH_CXXFLAGS) $(SANFLAGS) -Iinclude -Ihost/src $(BENCH_CV_CFLAGS) -c $< -o $@
+
+$(BENCH_DET_BIN): $(BENCH_DIR)/bench_detect.o $(HOST_OBJ) $(STATIC_LIB)
+	$(CXX) $(SANFLAGS) -o $@ $(BENCH_DIR)/bench_detect.o $(HOST_OBJ) $(STATIC_LIB) \
 	    -Wl,--as-needed $(BENCH_CV_LIBS) $(HOST_LIBS)

@@ -1,0 +1,242 @@
+// cmd_calibrate.cpp — from images or observations to a calibration: axcam detect, calibrate (with --compare) and report.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+#include "board.hpp"
+#include "calibrate.hpp"
+#include "compare.hpp"
+#include "detect.hpp"
+#include "json_io.hpp"
+#include "report.hpp"
+
+#include "cli.hpp"
+
+namespace axcam::cli {
+
+const char* const calibrate_help =
+    "usage: axcam calibrate (OBS.json | --images DIR --board SPEC) [--model ocam|central|noncentral]\n"
+    "         [--dist-order K] [--shift-order M] [--sensor affine|homography]\n"
+    "         [--cost reprojection|spatial] [--loss none|huber:S|cauchy:S] [--outliers PX]\n"
+    "         -o CAM.axc [--report REPORT.json] [--report-dir DIR] [--compare [--folds N]]\n"
+    "  Linear initialisation (Tezaur et al. 4.1) and Levenberg-Marquardt (Ceres).\n"
+    "  --model       noncentral (default): even distortion + viewpoint shift;\n"
+    "                central: even distortion; ocam: Scaramuzza/Matlab f0+f2r^2+f3r^3+f4r^4\n"
+    "  --dist-order  number of even distortion terms f0, f2, ... (6)\n"
+    "  --shift-order number of viewpoint-shift terms g2, g4, ... (2; 0 for central)\n"
+    "  --sensor      homography (default; Tezaur eq. 5) or affine\n"
+    "  --outliers PX drop corners with a residual above PX pixels and solve again\n"
+    "  --images DIR --board SPEC  detect the chart in DIR's images first (as axcam detect);\n"
+    "                the observations go to DIR/observations.json unless --observations FILE\n"
+    "  --report-dir DIR  also write the report (as axcam report: pictures, report.json)\n"
+    "  --compare [--folds N]  fit Scaramuzza's, central 6, non-central 4+2 and 6+2 rows and\n"
+    "                cross-validate them (leave views out, N = 5 folds); -o then writes the row\n"
+    "                with the lowest held-out error; --reference CAM.axc adds a camera calibrated\n"
+    "                elsewhere (poses re-fitted) to the table\n";
+
+const char* const detect_help =
+    "usage: axcam detect IMAGES... --board SPEC -o OBS.json [--status STATUS.json]\n"
+    "  Finds the chart's corners (sub-pixel) in each image and writes the observations\n"
+    "  that axcam calibrate reads. SPEC: checkerboard:COLSxROWS:SQUARE (whole boards only)\n"
+    "  or charuco:COLSxROWS:SQUARE[:MARKER[:DICT]] (partial boards too); COLSxROWS counts\n"
+    "  inner corners, lengths in metres. Each image gets a status; unusable images are\n"
+    "  reported and skipped (docs/detection.md).\n";
+
+static json status_json(const std::vector<ImageStatus>& status)
+{
+    json out = json::array();
+    for (const auto& s : status)
+        out.push_back({{"image", s.image}, {"used", s.used}, {"corners", s.corners}, {"reason", s.reason}});
+    return out;
+}
+
+// Detects, prints one line per image, writes OBS.json (and the statuses).
+static Observations detect_and_write(const std::vector<std::string>& images, const std::string& board_spec,
+                                     const std::string& obs_path, const std::string& status_path)
+{
+    const BoardSpec board = parse_board(board_spec);
+    DetectOptions o;
+    const Detection d = detect_images(images, board, o);
+    size_t used = 0;
+    for (const auto& s : d.status) {
+        std::printf("detect: %-40s %s\n", s.image.c_str(),
+                    s.used ? (std::to_string(s.corners) + " corners").c_str() : ("skipped: " + s.reason).c_str());
+        used += s.used;
+    }
+    std::printf("detect: %zu of %zu images used -> %s\n", used, images.size(), obs_path.c_str());
+    if (!used) throw std::runtime_error("detect: the board was found in no image");
+    write_observations(obs_path, d.observations);
+    if (!status_path.empty()) write_text_atomic(status_path, status_json(d.status).dump(2) + "\n");
+    return d.observations;
+}
+
+int cmd_detect(const Args& a)
+{
+    if (a.positional.empty()) throw std::invalid_argument("detect: give the images");
+    if (!a.has("board")) throw std::invalid_argument("detect: --board SPEC is required");
+    if (!a.has("output")) throw std::invalid_argument("detect: -o OBS.json is required");
+    detect_and_write(a.positional, a.get("board"), a.get("output"), a.get("status", ""));
+    return 0;
+}
+
+const char* const report_help =
+    "usage: axcam report CAM.axc OBS.json -o DIR\n"
+    "  Pictures and numbers of a calibration (docs/report.md): residual vectors, residual\n"
+    "  histogram, coverage of the image circle, f(rho) and incidence angle, viewpoint shift,\n"
+    "  per-view RMS (PNG), report.json and summary.txt with the problems it sees.\n"
+    "  Each view's pose is re-fitted for the camera.\n";
+
+static void print_report(const ReportResult& r, const std::string& dir)
+{
+    std::printf("%s", r.summary.c_str());
+    std::printf("report: %zu files -> %s\n", r.files.size(), dir.c_str());
+}
+
+int cmd_report(const Args& a)
+{
+    if (a.positional.size() != 2) throw std::invalid_argument("report: CAM.axc OBS.json expected");
+    if (!a.has("output")) throw std::invalid_argument("report: -o DIR is required");
+    const axc_params p = read_camera(a.positional[0]);
+    const Observations obs = read_observations(a.positional[1]);
+    ReportInput in;
+    in.camera = &p;
+    in.observations = &obs;
+    print_report(write_report(in, a.get("output")), a.get("output"));
+    return 0;
+}
+
+// Image files of a folder, sorted by name.
+static std::vector<std::string> images_in(const std::string& dir)
+{
+    std::vector<std::string> out;
+    std::error_code ec;
+    for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+        std::string ext = e.path().extension().string();
+        for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+        if (e.is_regular_file() && (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".bmp" ||
+                                    ext == ".tif" || ext == ".tiff" || ext == ".pgm"))
+            out.push_back(e.path().string());
+    }
+    if (ec) throw std::runtime_error(dir + ": cannot list the folder: " + ec.message());
+    std::sort(out.begin(), out.end());
+    if (out.empty()) throw std::runtime_error(dir + ": no image files (png, jpg, bmp, tif, pgm)");
+    return out;
+}
+
+static int cmd_compare(const Args& a, const Observations& obs, const std::string& sensor)
+{
+    const int folds = static_cast<int>(a.number("folds", 5));
+    const auto rows = default_model_rows(sensor);
+    auto results = compare_models(obs, rows, folds);
+    if (a.has("reference")) {
+        const axc_params ref = read_camera(a.get("reference"));
+        results.push_back(fixed_camera_row(obs, ref, "reference " + std::filesystem::path(a.get("reference")).filename().string()));
+    }
+    std::printf("%-24s %6s %12s %16s\n", "model", "params", "fit RMS px", "held-out RMS px");
+    json table = json::array();
+    int best = -1;
+    for (size_t i = 0; i < results.size(); ++i) {
+        const auto& r = results[i];
+        if (!r.error.empty()) {
+            std::printf("%-24s  failed: %s\n", r.label.c_str(), r.error.c_str());
+            table.push_back({{"model", r.label}, {"error", r.error}});
+            continue;
+        }
+        std::printf("%-24s %6d %12.4f %16.4f%s\n", r.label.c_str(), r.parameters, r.fit_rms_px, r.heldout_rms_px,
+                    r.folds_failed ? "  (some folds failed)" : "");
+        table.push_back({{"model", r.label},
+                         {"parameters", r.parameters},
+                         {"fit_rms_px", r.fit_rms_px},
+                         {"heldout_rms_px", r.heldout_rms_px},
+                         {"heldout_corners", r.heldout_corners},
+                         {"folds_failed", r.folds_failed}});
+        if (i < rows.size() && std::isfinite(r.heldout_rms_px) &&
+            (best < 0 || r.heldout_rms_px < results[best].heldout_rms_px))
+            best = int(i);  // the reference row is compared, never chosen
+    }
+    std::printf("(%d-fold leave-views-out cross-validation: each view predicted by the model fitted to the "
+                "others, its pose re-fitted)\n", folds);
+    if (a.has("report"))
+        write_text_atomic(a.get("report"), json{{"folds", folds}, {"rows", table}}.dump(2) + "\n");
+    if (best < 0) throw std::runtime_error("compare: no model could be fitted");
+    std::printf("lowest held-out error: %s\n", results[best].label.c_str());
+    if (a.has("output")) {
+        const CalibrationResult r = calibrate(obs, rows[best].options);
+        write_camera(r.params, a.get("output"));
+        std::printf("calibrate: %s -> %s\n", results[best].label.c_str(), a.get("output").c_str());
+    }
+    return 0;
+}
+
+int cmd_calibrate(const Args& a)
+{
+    Observations obs;
+    if (a.has("images")) {
+        if (!a.positional.empty()) throw std::invalid_argument("calibrate: give OBS.json or --images, not both");
+        if (!a.has("board")) throw std::invalid_argument("calibrate: --images needs --board SPEC");
+        const std::string dir = a.get("images");
+        const std::string obs_path = a.get("observations", (std::filesystem::path(dir) / "observations.json").string());
+        obs = detect_and_write(images_in(dir), a.get("board"), obs_path, "");
+    } else {
+        if (a.positional.size() != 1) throw std::invalid_argument("calibrate: one OBS.json expected");
+        obs = read_observations(a.positional[0]);
+    }
+    if (a.has("compare")) return cmd_compare(a, obs, a.get("sensor", "homography"));
+    if (!a.has("output")) throw std::invalid_argument("calibrate: -o CAM.axc is required");
+    CalibrationOptions o;
+    o.model = a.get("model", o.model);
+    o.dist_params = static_cast<int>(a.number("dist-order", o.dist_params));
+    o.shift_params = static_cast<int>(a.number("shift-order", o.model == "noncentral" ? o.shift_params : 0));
+    o.sensor = a.get("sensor", o.model == "ocam" ? "affine" : o.sensor);
+    o.cost = a.get("cost", o.cost);
+    const std::string loss = a.get("loss", "none");
+    o.loss = loss.substr(0, loss.find(':'));
+    if (loss.find(':') != std::string::npos) o.loss_scale = std::strtod(loss.c_str() + loss.find(':') + 1, nullptr);
+    o.outlier_px = a.number("outliers", 0);
+    o.progress = isatty(2);
+    const CalibrationResult r = calibrate(obs, o);
+    write_camera(r.params, a.get("output"));
+    for (const auto& w : r.warnings) std::fprintf(stderr, "calibrate: warning: %s\n", w.c_str());
+    std::printf("calibrate: %s, RMS %.4f px, %d iterations, %.2f s -> %s\n", o.model.c_str(), r.rms_px,
+                r.iterations, r.seconds, a.get("output").c_str());
+    if (a.has("report")) {
+        json views = json::array();
+        for (size_t j = 0; j < obs.views.size(); ++j) {
+            json v = {{"name", obs.views[j].name}, {"used", bool(r.view_used[j])}};
+            if (r.view_used[j]) {
+                v["rms_px"] = r.view_rms_px[j];
+                v["pose"] = pose_json(r.poses[j]);
+            }
+            views.push_back(v);
+        }
+        json params = json::array();
+        for (size_t i = 0; i < r.parameter_names.size(); ++i)
+            params.push_back({{"name", r.parameter_names[i]},
+                              {"value", r.parameter_values[i]},
+                              {"stddev", i < r.parameter_stddev.size() ? r.parameter_stddev[i] : NAN}});
+        const json report = {{"model", o.model},   {"rms_px", r.rms_px},     {"iterations", r.iterations},
+                             {"seconds", r.seconds}, {"views", views},       {"parameters", params},
+                             {"warnings", r.warnings}};
+        write_text_atomic(a.get("report"), report.dump(2) + "\n");
+    }
+    if (a.has("report-dir")) {
+        ReportInput in;
+        in.camera = &r.params;
+        in.observations = &obs;
+        in.result = &r;
+        in.poses = r.poses;
+        print_report(write_report(in, a.get("report-dir")), a.get("report-dir"));
+    }
+    return 0;
+}
+
+
+}  // namespace axcam::cli

@@ -1,0 +1,135 @@
+// cmd_images.cpp — pictures: axcam undistort (views through a virtual camera, map files) and axcam render.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "axcam_map.h"
+#include "json_io.hpp"
+#include "render.hpp"
+#include "truth_lens.hpp"
+#include "undistort.hpp"
+
+#include "cli.hpp"
+
+namespace axcam::cli {
+
+const char* const undistort_help =
+    "usage: axcam undistort CAM.axc [--view perspective|equirect|cylindrical|fisheye] [--fov DEG]\n"
+    "         [--size WxH] [--yaw DEG] [--pitch DEG] [--roll DEG] [--depth D [--depth-shape plane|sphere]]\n"
+    "         [--map full|mesh] [--grid G] [--border constant|replicate] [--export-map FILE]\n"
+    "         [IMAGES...] [-o DIR]\n"
+    "  Views the camera's images through a virtual camera and writes DIR/<name>.png.\n"
+    "  --view   perspective (default; --fov 120), equirect (200), cylindrical (200),\n"
+    "           fisheye (equidistant, 190); --fov is the horizontal field of view\n"
+    "  --size   output size (default: the camera's)   --yaw/--pitch/--roll: view direction\n"
+    "  --depth  scene at D metres (a plane facing the view, or --depth-shape sphere); default:\n"
+    "           at infinity. Matters for non-central cameras only.\n"
+    "  --map    full: 6 bytes per output pixel, 1/32 px (default); mesh: nodes every 2^G px (G = 4)\n"
+    "  --export-map FILE  also write the map file (docs/map-file.md) for devices\n";
+
+int cmd_undistort(const Args& a)
+{
+    if (a.positional.empty()) throw std::invalid_argument("undistort: CAM.axc is required");
+    const axc_params p = read_camera(a.positional[0]);
+    axc_model camera;
+    axc_model_init(&camera, &p);  // read_camera checked it
+    UndistortOptions o;
+    const std::string view = a.get("view", "perspective");
+    if (view == "perspective") o.view_kind = AXC_VIEW_PERSPECTIVE;
+    else if (view == "equirect") o.view_kind = AXC_VIEW_EQUIRECT;
+    else if (view == "cylindrical") o.view_kind = AXC_VIEW_CYLINDRICAL;
+    else if (view == "fisheye") o.view_kind = AXC_VIEW_FISHEYE;
+    else throw std::invalid_argument("--view: unknown view '" + view + "'");
+    o.fov_deg = a.number("fov", 0);
+    if (a.has("fov") && !(o.fov_deg > 0)) throw std::invalid_argument("--fov must be > 0");
+    if (a.has("size") && (std::sscanf(a.get("size").c_str(), "%ux%u", &o.width, &o.height) != 2 || !o.width ||
+                          !o.height || o.width > AXC_MAX_IMAGE_SIZE || o.height > AXC_MAX_IMAGE_SIZE))
+        throw std::invalid_argument("--size expects WxH, e.g. 1920x1080");
+    o.yaw_deg = a.number("yaw", 0);
+    o.pitch_deg = a.number("pitch", 0);
+    o.roll_deg = a.number("roll", 0);
+    if (a.has("depth")) {
+        o.depth_m = a.number("depth", 0);
+        if (!(o.depth_m > 0)) throw std::invalid_argument("--depth must be > 0 metres");
+        const std::string shape = a.get("depth-shape", "plane");
+        if (shape == "plane") o.depth_kind = AXC_DEPTH_PLANE;
+        else if (shape == "sphere") o.depth_kind = AXC_DEPTH_SPHERE;
+        else throw std::invalid_argument("--depth-shape: plane or sphere");
+    }
+    const std::string map = a.get("map", "full");
+    if (map == "full") o.map_kind = AXC_MAP_FULL;
+    else if (map == "mesh") o.map_kind = AXC_MAP_MESH;
+    else throw std::invalid_argument("--map: full or mesh");
+    o.grid_log2 = static_cast<int>(a.number("grid", 4));
+    if (o.grid_log2 < 1 || o.grid_log2 > AXC_MAX_GRID_LOG2) throw std::invalid_argument("--grid: 1..8");
+    const std::string border = a.get("border", "constant");
+    if (border == "constant") o.border = AXC_BORDER_CONSTANT;
+    else if (border == "replicate") o.border = AXC_BORDER_REPLICATE;
+    else throw std::invalid_argument("--border: constant or replicate");
+
+    const std::vector<std::string> images(a.positional.begin() + 1, a.positional.end());
+    if (images.empty() && !a.has("export-map"))
+        throw std::invalid_argument("undistort: give images (and -o DIR) or --export-map FILE");
+    if (!images.empty() && !a.has("output")) throw std::invalid_argument("undistort: -o DIR is required");
+
+    const axc_view v = make_view(o, camera);
+    axc_map m;
+    std::vector<uint32_t> storage;
+    build_map(camera, v, o.map_kind, o.grid_log2, m, storage);
+    if (a.has("export-map")) {
+        const std::filesystem::path target(a.get("export-map"));
+        std::error_code ec;
+        if (target.has_parent_path()) std::filesystem::create_directories(target.parent_path(), ec);
+        const int err = axc_map_write_file(&m, a.get("export-map").c_str());
+        if (err) throw std::runtime_error(a.get("export-map") + ": " + axc_strerror(err));
+        std::printf("undistort: map %ux%u (%s) -> %s\n", m.width, m.height, map.c_str(), a.get("export-map").c_str());
+    }
+    if (!images.empty()) {
+        const auto written = undistort_images(m, images, a.get("output"), o.border);
+        std::printf("undistort: %zu of %zu images -> %s\n", written.size(), images.size(), a.get("output").c_str());
+        if (written.size() != images.size()) return 1;
+    }
+    return 0;
+}
+
+const char* const render_help =
+    "usage: axcam render (CAM.axc | --truth DIR) [--square M] [--supersampling N] -o IMAGE.png\n"
+    "  Renders a synthetic room (checkerboard walls, floor and ceiling, squares of\n"
+    "  M metres, 0.25) through a camera: a model, or the ground-truth lens of an\n"
+    "  `axcam synth` session (DIR/truth.json); N x N samples per pixel (3).\n"
+    "  A test picture for undistort: the room's edges are straight lines.\n";
+
+int cmd_render(const Args& a)
+{
+    if (a.positional.size() != (a.has("truth") ? 0u : 1u))
+        throw std::invalid_argument("render: give one CAM.axc or --truth DIR");
+    if (!a.has("output")) throw std::invalid_argument("render: -o IMAGE.png is required");
+    RoomOptions o;
+    o.square_m = a.number("square", o.square_m);
+    o.supersampling = static_cast<int>(a.number("supersampling", o.supersampling));
+    Image img;
+    if (a.has("truth")) {
+        const Truth truth = read_truth(a.get("truth"));
+        const TruthModel lens(truth.lens);
+        img = render_room(
+            [&lens](const double px[2], double origin[3], double dir[3]) { return lens.unproject(px, origin, dir); },
+            uint32_t(truth.lens.image_width), uint32_t(truth.lens.image_height), o);
+    } else {
+        const axc_params p = read_camera(a.positional[0]);
+        axc_model camera;
+        axc_model_init(&camera, &p);
+        img = render_room(camera, o);
+    }
+    write_png(a.get("output"), img);
+    std::printf("render: %ux%u -> %s\n", img.width, img.height, a.get("output").c_str());
+    return 0;
+}
+
+
+}  // namespace axcam::cli

@@ -1,0 +1,145 @@
+// cmd_model.cpp — the runtime's model from the command line: axcam project, unproject, info and convert.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+
+#include "cli.hpp"
+
+namespace axcam::cli {
+
+const char* const project_help =
+    "usage: axcam project CAM.axc < points\n"
+    "  Reads lines 'X Y Z' (camera frame: x right, y down, z forward, metres) and\n"
+    "  prints 'u v', or 'nan nan REASON' for points the model cannot project.\n";
+
+const char* const unproject_help =
+    "usage: axcam unproject CAM.axc < pixels\n"
+    "  Reads lines 'u v' and prints the ray 'ox oy oz dx dy dz' (origin in metres,\n"
+    "  unit direction), or six nan and the reason.\n";
+
+static axc_model model_of(const std::string& path)
+{
+    const axc_params p = read_camera(path);
+    axc_model m;
+    axc_model_init(&m, &p);
+    return m;
+}
+
+int cmd_project(const Args& a, bool inverse)
+{
+    if (a.positional.size() != 1) throw std::invalid_argument("one CAM.axc expected");
+    const axc_model m = model_of(a.positional[0]);
+    std::string line;
+    long n = 0;
+    while (std::getline(std::cin, line)) {
+        ++n;
+        std::istringstream in(line);
+        double v[3];
+        const int want = inverse ? 2 : 3;
+        int got = 0;
+        while (got < want && in >> v[got]) ++got;
+        std::string rest;
+        if (got != want || (in >> rest)) {
+            std::fprintf(stderr, "line %ld: expected %d numbers\n", n, want);
+            std::printf(inverse ? "nan nan nan nan nan nan bad-input\n" : "nan nan bad-input\n");
+            continue;
+        }
+        if (inverse) {
+            const float uv[2] = {float(v[0]), float(v[1])};
+            float o[3], d[3];
+            const int err = axc_unproject(&m, uv, o, d);
+            if (err) std::printf("nan nan nan nan nan nan %s\n", axc_strerror(err));
+            else std::printf("%.9g %.9g %.9g %.9g %.9g %.9g\n", o[0], o[1], o[2], d[0], d[1], d[2]);
+        } else {
+            const float P[3] = {float(v[0]), float(v[1]), float(v[2])};
+            float uv[2];
+            const int err = axc_project(&m, P, uv, nullptr);
+            if (err) std::printf("nan nan %s\n", axc_strerror(err));
+            else std::printf("%.6f %.6f\n", uv[0], uv[1]);
+        }
+    }
+    return 0;
+}
+
+const char* const info_help = "usage: axcam info CAM.axc [--json]\n  Prints the model in the file.\n";
+
+static json radial_json(const axc_radial_params& r)
+{
+    if (r.kind == AXC_RADIAL_ZERO) return {{"kind", "zero"}};
+    if (r.kind == AXC_RADIAL_TABLE)
+        return {{"kind", "table"}, {"table_rho_max", r.table_rho_max},
+                {"samples", std::vector<double>(r.value, r.value + r.count)}};
+    json c = json::object();
+    for (int k = 0; k <= AXC_POLY_MAX_DEGREE; ++k)
+        if ((r.power_mask >> k) & 1u) c[std::to_string(k)] = r.value[k];
+    return {{"kind", "polynomial"}, {"coefficients_of_t_power", c}};
+}
+
+int cmd_info(const Args& a)
+{
+    if (a.positional.size() != 1) throw std::invalid_argument("info: one CAM.axc expected");
+    const axc_params p = read_camera(a.positional[0]);
+    axc_model m;
+    axc_model_init(&m, &p);
+    float s, c;
+    axc_field_of_view(&m, &s, &c);
+    const char* sensor = p.sensor_kind == AXC_SENSOR_IDENTITY ? "identity"
+                         : p.sensor_kind == AXC_SENSOR_AFFINE ? "affine" : "homography";
+    const json j = {{"image_width", p.image_width}, {"image_height", p.image_height},
+                    {"sensor", {{"kind", sensor}, {"centre", p.centre}, {"stretch", p.stretch},
+                                {"projective", p.projective}}},
+                    {"rho_ref", p.rho_ref}, {"rho_max", p.rho_max}, {"rho_valid", m.rho_valid},
+                    {"field_of_view_deg", 2 * std::atan2(s, c) * 180 / M_PI},
+                    {"central", bool(m.central)},
+                    {"distortion", radial_json(p.distortion)},
+                    {"viewpoint_shift", radial_json(p.viewpoint_shift)}};
+    if (a.has("json")) {
+        std::printf("%s\n", j.dump(2).c_str());
+        return 0;
+    }
+    std::printf("image %ux%u, sensor %s, centre (%.4f, %.4f) px\n", p.image_width, p.image_height, sensor,
+                p.centre[0], p.centre[1]);
+    std::printf("stretch [%.6g %.6g; %.6g %.6g], projective (%.6g, %.6g)\n", p.stretch[0], p.stretch[1],
+                p.stretch[2], p.stretch[3], p.projective[0], p.projective[1]);
+    std::printf("valid radius %.2f px (rho_max %.2f), field of view %.2f deg, %s\n", m.rho_valid, p.rho_max,
+                2 * std::atan2(s, c) * 180 / M_PI, m.central ? "central" : "non-central");
+    std::printf("distortion f:      %s\n", radial_json(p.distortion).dump().c_str());
+    std::printf("viewpoint shift g: %s\n", radial_json(p.viewpoint_shift).dump().c_str());
+    return 0;
+}
+
+const char* const convert_help =
+    "usage: axcam convert --from ocamcalib calib_results.txt -o CAM.axc\n"
+    "  Imports an OCamCalib calibration exactly (see docs/model.md).\n";
+
+int cmd_convert(const Args& a)
+{
+    if (a.get("from") != "ocamcalib") throw std::invalid_argument("convert: --from ocamcalib is supported");
+    if (a.positional.size() != 1 || !a.has("output"))
+        throw std::invalid_argument("convert: calib_results.txt and -o CAM.axc expected");
+    std::ifstream in(a.positional[0], std::ios::binary);
+    if (!in) throw std::runtime_error(a.positional[0] + ": cannot open");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    const std::string text = ss.str();
+    axc_params p;
+    const int err = axc_params_from_ocamcalib(&p, text.data(), text.size());
+    if (err) throw std::runtime_error(a.positional[0] + ": " + axc_strerror(err));
+    write_camera(p, a.get("output"));
+    std::printf("convert: %s -> %s\n", a.positional[0].c_str(), a.get("output").c_str());
+    return 0;
+}
+
+
+}  // namespace axcam::cli
