@@ -6,6 +6,8 @@
 #include <cstdlib>
 #include <stdexcept>
 
+#include <unistd.h>
+
 #include <filesystem>
 
 #include "axcam.h"
@@ -81,12 +83,13 @@ void test_central_lens(void**)
 // this camera does with its poses re-fitted.
 void test_real_images(void**)
 {
-    const std::string data = std::string(AXC_TEST_SOURCE_DIR) + "/../../shared/data/ocam-fisheye2";
-    if (!std::filesystem::exists(data + "/Fisheye2_1.jpg")) {
-        std::printf("  skipped: %s is absent (the real images are not part of the repository)\n", data.c_str());
+    // skip() leaves by longjmp: decide before any C++ object owns memory
+    static const char kData[] = AXC_TEST_SOURCE_DIR "/../../shared/data/ocam-fisheye2";
+    if (access(AXC_TEST_SOURCE_DIR "/../../shared/data/ocam-fisheye2/Fisheye2_1.jpg", R_OK) != 0) {
+        std::printf("  skipped: %s is absent (the real images are not part of the repository)\n", kData);
         skip();
-        return;
     }
+    const std::string data = kData;
     std::vector<std::string> images;
     for (int i = 1; i <= 16; ++i) images.push_back(data + "/Fisheye2_" + std::to_string(i) + ".jpg");
     const Detection d = detect_images(images, parse_board("checkerboard:6x8:0.117"));
