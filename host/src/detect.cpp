@@ -338,22 +338,32 @@ bool detect_charuco(const cv::Mat& grey, const BoardSpec& board, const DetectOpt
         markers.swap(m2);
         ids.swap(i2);
     }
-    std::map<int, int> seen;
-    for (int id : ids) seen[id]++;
-    for (const auto& s : seen)
-        if (s.second > 1) {
-            reason = "board found twice (marker " + std::to_string(s.first) + " seen " + std::to_string(s.second) +
-                     " times)";
+    // A marker id seen more than once: a second board when many are, a
+    // misread marker (grazing views, the rim) when one or two are. The
+    // copies of a misread id cannot be told apart: all of them are dropped.
+    auto drop_repeated = [&](void) {
+        std::map<int, int> seen;
+        for (int id : ids) seen[id]++;
+        int repeated = 0;
+        for (const auto& e : seen) repeated += e.second > 1;
+        if (repeated > std::max<int>(2, int(seen.size()) / 5)) {
+            reason = "board found twice (" + std::to_string(repeated) + " markers seen more than once)";
             return false;
         }
+        std::vector<std::vector<cv::Point2f>> m2;
+        std::vector<int> i2;
+        for (size_t k = 0; k < ids.size(); ++k)
+            if (seen[ids[k]] == 1) {
+                m2.push_back(markers[k]);
+                i2.push_back(ids[k]);
+            }
+        markers.swap(m2);
+        ids.swap(i2);
+        return true;
+    };
+    if (!drop_repeated()) return false;
     if (!ids.empty()) cv::aruco::refineDetectedMarkers(grey, cb, markers, ids, rejected);
-    seen.clear();
-    for (int id : ids) seen[id]++;
-    for (const auto& s : seen)
-        if (s.second > 1) {
-            reason = "board found twice (marker " + std::to_string(s.first) + " seen twice)";
-            return false;
-        }
+    if (!drop_repeated()) return false;
     if (ids.empty()) {
         reason = "board not found (no marker of the board)";
         return false;

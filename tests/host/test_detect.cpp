@@ -248,6 +248,29 @@ void test_charuco_warped(void**)
     std::printf("  ChArUco 8x6 through a homography: %zu corners, largest error %.3f px\n", corners.size(), worst);
 }
 
+// One marker of the board printed a second time beside it (a misread marker
+// looks the same to the detector): its id is dropped, the board is still
+// found and every corner still right.
+void test_charuco_one_repeated_marker(void**)
+{
+    const BoardSpec b = parse_board("charuco:8x6:0.04");
+    const cv::Matx33d H = homography();
+    cv::Mat img = warp(draw_charuco(b), H);
+    auto dict = cv::aruco::getPredefinedDictionary(aruco_dictionary_id(b.dictionary));
+    cv::Mat marker;
+    cv::aruco::drawMarker(dict, 3, 60, marker, 1);
+    cv::Mat framed(80, 80, CV_8U, cv::Scalar(255));
+    marker.copyTo(framed(cv::Rect(10, 10, 60, 60)));
+    framed.copyTo(img(cv::Rect(kImage.width - 100, kImage.height - 100, 80, 80)));
+    std::vector<Corner> corners;
+    std::string reason;
+    assert_true(detect_view(img, b, DetectOptions{}, corners, reason));
+    assert_true(int(corners.size()) >= b.corner_count() - 4);  // corners that needed marker 3 may go
+    const double worst = check_corners(b, corners, [&](int i, int j) { return apply(H, drawn_corner(i, j)); }, 0.1);
+    std::printf("  ChArUco 8x6 with marker 3 printed twice: %zu corners, largest error %.3f px\n", corners.size(),
+                worst);
+}
+
 void test_charuco_partial(void**)
 {
     const BoardSpec b = parse_board("charuco:8x6:0.04");
@@ -363,6 +386,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_charuco_warped),
+        cmocka_unit_test(test_charuco_one_repeated_marker),
         cmocka_unit_test(test_charuco_partial),
         cmocka_unit_test(test_checkerboard_warped),
         cmocka_unit_test(test_bad_inputs),

@@ -50,7 +50,7 @@ void test_rendered_session(void**)
     int used = 0;
     for (const auto& s : d.status) used += s.used;
     std::printf("  detection: %d of %zu images\n", used, images.size());
-    assert_true(used >= 32);
+    assert_true(used >= 34);  // measured 35 of 36
 
     // detector error: detected corner against the exact pixel of the same corner
     double sum_sq = 0;
