@@ -12,7 +12,7 @@ packages=(
   gcc-aarch64-linux-gnu libc6-dev-arm64-cross libcmocka-dev:arm64
   qemu-user-static qemu-system-arm
   clang-14 libclang-rt-14-dev
-  g++ libceres-dev nlohmann-json3-dev libopencv-dev python3
+  g++ libceres-dev nlohmann-json3-dev libopencv-dev libgpiod-dev linux-libc-dev python3
 )
 
 as_root() { if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi; }

@@ -42,6 +42,8 @@ int main(int argc, char** argv)
         {"convert", cli::convert_help, cli::cmd_convert, {}},
         {"undistort", cli::undistort_help, cli::cmd_undistort, {}},
         {"render", cli::render_help, cli::cmd_render, {}},
+        {"capture", cli::capture_help, cli::cmd_capture,
+         {"list", "resume", "keep-autofocus", "stop-when-enough", "no-detect"}},
     };
     auto usage = [&](FILE* to) {
         std::fprintf(to, "usage: axcam <command> [options]   (axcam <command> --help)\ncommands:");

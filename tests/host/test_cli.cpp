@@ -61,7 +61,7 @@ void test_help_and_usage(void**)
     assert_int_equal(run("--help").status, 0);
     assert_int_equal(run("").status, 2);
     for (const char* c :
-         {"synth", "calibrate", "eval", "project", "unproject", "info", "convert", "undistort", "render"}) {
+         {"synth", "calibrate", "eval", "project", "unproject", "info", "convert", "undistort", "render", "capture"}) {
         const Run r = run(std::string(c) + " --help");
         assert_int_equal(r.status, 0);
         assert_true(contains(r, "usage: axcam"));
@@ -88,6 +88,23 @@ void test_bad_input_gets_clear_errors(void**)
     assert_true(contains(r, "image_height"));
     std::ifstream none(dir + "/x.axc");
     assert_false(none.good());  // nothing written on failure
+    // capture: no such camera (this machine has none), bad options
+    r = run("capture --device /dev/video63 --board charuco:14x10:0.04 -o " + dir + "/cap");
+    assert_int_equal(r.status, 1);
+    assert_true(contains(r, "/dev/video63: cannot open"));
+    r = run("capture --device /dev/video0 --board charuco:14x10:0.04 -o " + dir + "/cap --size 640by480");
+    assert_int_equal(r.status, 2);
+    assert_true(contains(r, "--size expects WxH"));
+    r = run("capture --device /dev/video0 --board charuco:14x10:0.04 -o " + dir +
+            "/cap --trigger gpiochip0:1 --button gpiochip0:2");
+    assert_int_equal(r.status, 2);
+    assert_true(contains(r, "at most one"));
+    r = run("capture --device /dev/video0 --board charuco:14x10:0.04 -o " + dir + "/cap --trigger gpiochip0");
+    assert_int_equal(r.status, 2);
+    assert_true(contains(r, "CHIP:LINE"));
+    r = run("capture --list --device /dev/video63");
+    assert_int_equal(r.status, 0);
+    assert_true(contains(r, "/dev/video63: cannot open"));
 }
 
 void test_synth_calibrate_eval_project(void**)

@@ -32,6 +32,7 @@
 extern "C" {
 #include <cmocka.h>
 }
+#include "support/host_asserts.hpp"
 
 using namespace axcam;
 
@@ -39,16 +40,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-#define assert_below(value, limit)                                                              \
-    do {                                                                                        \
-        const double v_ = (value);                                                              \
-        if (!(v_ <= (limit))) fail_msg("%s = %.6g exceeds %.6g", #value, v_, double(limit));   \
-    } while (0)
-#define assert_above(value, limit)                                                              \
-    do {                                                                                        \
-        const double v_ = (value);                                                              \
-        if (!(v_ >= (limit))) fail_msg("%s = %.6g is below %.6g", #value, v_, double(limit));   \
-    } while (0)
 
 // A pinhole camera: f px, principal point (cx, cy).
 struct Pinhole {

@@ -14,6 +14,7 @@
 extern "C" {
 #include <cmocka.h>
 }
+#include "support/host_asserts.hpp"
 
 #include "synth.hpp"
 #include "truth_lens.hpp"
@@ -25,11 +26,6 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180;
 
-#define assert_below(value, limit)                                                              \
-    do {                                                                                        \
-        const double v_ = (value);                                                              \
-        if (!(v_ <= (limit))) fail_msg("%s = %.6g exceeds %.6g", #value, v_, double(limit));   \
-    } while (0)
 
 void project_corner(const TruthModel& m, const Pose& p, const Corner& c, double uv[2], bool& ok)
 {

@@ -14,6 +14,8 @@
 #                                    (tools/bench/bench_calibrate.cpp, see below)
 #   make bench-detect                only the chart detection benchmark
 #                                    (tools/bench/bench_detect.cpp, see below)
+#   make bench-capture               only the capture loop benchmark
+#                                    (tools/bench/bench_capture.cpp, see below)
 #
 # Timings are printed, never checked: the target succeeds whatever the numbers.
 # SAN=1 builds go to build/bench-san (and measure the sanitizers, not the code).
@@ -27,6 +29,8 @@ BENCH_CAL_BIN  := $(BENCH_DIR)/axcam_bench_calibrate
 BENCH_CAL_SRC  := tools/bench/bench_calibrate.cpp
 BENCH_DET_BIN  := $(BENCH_DIR)/axcam_bench_detect
 BENCH_DET_SRC  := tools/bench/bench_detect.cpp
+BENCH_CAP_BIN  := $(BENCH_DIR)/axcam_bench_capture
+BENCH_CAP_SRC  := tools/bench/bench_capture.cpp
 BENCH_PKG      ?= opencv4
 # Same optimisation as the library (OPT, default -O2), single-threaded code.
 BENCH_CXXFLAGS ?= -std=c++17 $(OPT) -Wall -Wextra
@@ -36,23 +40,24 @@ BENCH_CFLAGS   ?= $(CSTD) $(OPT) -fno-math-errno -Wall -Wextra
 BENCH_CV_CFLAGS = $(shell pkg-config --cflags $(BENCH_PKG))
 BENCH_CV_LIBS   = $(shell pkg-config --libs $(BENCH_PKG))
 
-.PHONY: bench bench-build bench-calibrate bench-detect
+.PHONY: bench bench-build bench-calibrate bench-detect bench-capture
 
 # Table and map benchmarks: every other tools/bench/bench_NAME.cpp is one
 # program, build/bench/axcam_bench_NAME, built like bench.cpp (runtime +
 # fixtures + OpenCV) and run after it.
-BENCH_TABLE_SRC  := $(sort $(filter-out $(BENCH_CAL_SRC) $(BENCH_DET_SRC),$(wildcard tools/bench/bench_*.cpp)))
+BENCH_TABLE_SRC  := $(sort $(filter-out $(BENCH_CAL_SRC) $(BENCH_DET_SRC) $(BENCH_CAP_SRC),$(wildcard tools/bench/bench_*.cpp)))
 BENCH_TABLE_BINS := $(patsubst tools/bench/bench_%.cpp,$(BENCH_DIR)/axcam_bench_%,$(BENCH_TABLE_SRC))
 
 # The runtime benchmark first, then tables and maps, then calibration, then
-# chart detection.
-bench: $(BENCH_BIN) $(BENCH_TABLE_BINS) $(BENCH_CAL_BIN) $(BENCH_DET_BIN)
+# chart detection, then the capture loop.
+bench: $(BENCH_BIN) $(BENCH_TABLE_BINS) $(BENCH_CAL_BIN) $(BENCH_DET_BIN) $(BENCH_CAP_BIN) $(EMUL_PRELOAD)
 	$(BENCH_BIN) $(BENCH_ARGS)
 	@set -e; for b in $(BENCH_TABLE_BINS); do $$b; done
 	$(BENCH_CAL_BIN)
 	$(BENCH_DET_BIN)
+	$(BENCH_CAPTURE_RUN)
 
-bench-build: $(BENCH_BIN) $(BENCH_TABLE_BINS) $(BENCH_CAL_BIN) $(BENCH_DET_BIN)
+bench-build: $(BENCH_BIN) $(BENCH_TABLE_BINS) $(BENCH_CAL_BIN) $(BENCH_DET_BIN) $(BENCH_CAP_BIN)
 
 # The calibration benchmark alone.
 bench-calibrate: $(BENCH_CAL_BIN)
@@ -112,3 +117,22 @@ $(BENCH_DIR)/bench_detect.o: $(BENCH_DET_SRC) $(HOST_HEADERS)
 $(BENCH_DET_BIN): $(BENCH_DIR)/bench_detect.o $(HOST_OBJ) $(STATIC_LIB)
 	$(CXX) $(SANFLAGS) -o $@ $(BENCH_DIR)/bench_detect.o $(HOST_OBJ) $(STATIC_LIB) \
 	    -Wl,--as-needed $(BENCH_CV_LIBS) $(HOST_LIBS)
+
+# ---- capture loop benchmark: axcam's V4L2 loop vs cv::VideoCapture ----------
+# $(BENCH_CAP_BIN) from tools/bench/bench_capture.cpp (host objects + OpenCV
+# videoio); it renders its frames, then runs itself again with the emulated rig
+# preloaded ($(EMUL_PRELOAD), host/host.mk):
+# 1920x1080 YUYV frames, with and without live chart detection.
+BENCH_CAPTURE_RUN = $(BENCH_CAP_BIN)
+
+bench-capture: $(BENCH_CAP_BIN) $(EMUL_PRELOAD)
+	$(BENCH_CAPTURE_RUN)
+
+$(BENCH_DIR)/bench_capture.o: $(BENCH_CAP_SRC) $(HOST_HEADERS)
+	@mkdir -p $(dir $@)
+	$(CXX) $(BENCH_CXXFLAGS) $(SANFLAGS) -Iinclude -Ihost/src $(BENCH_CV_CFLAGS) \
+	    -DAXCAM_FAKE_RIG_LIB='"$(CURDIR)/$(EMUL_PRELOAD)"' -c $< -o $@
+
+$(BENCH_CAP_BIN): $(BENCH_DIR)/bench_capture.o $(HOST_OBJ) $(STATIC_LIB)
+	$(CXX) $(SANFLAGS) -o $@ $(BENCH_DIR)/bench_capture.o $(HOST_OBJ) $(STATIC_LIB) \
+	    -Wl,--as-needed -lopencv_videoio $(BENCH_CV_LIBS) $(HOST_LIBS)

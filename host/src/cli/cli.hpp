@@ -52,7 +52,7 @@ json pose_json(const Pose& p);
 // ---- the subcommands ------------------------------------------------------------
 extern const char *const synth_help, *const eval_help, *const calibrate_help, *const detect_help,
     *const report_help, *const project_help, *const unproject_help, *const info_help, *const convert_help,
-    *const undistort_help, *const render_help;
+    *const undistort_help, *const render_help, *const capture_help;
 
 int cmd_synth(const Args& a);
 int cmd_eval(const Args& a);
@@ -64,5 +64,6 @@ int cmd_info(const Args& a);
 int cmd_convert(const Args& a);
 int cmd_undistort(const Args& a);
 int cmd_render(const Args& a);
+int cmd_capture(const Args& a);
 
 }  // namespace axcam::cli

@@ -1,0 +1,174 @@
+// cmd_capture.cpp — axcam capture: list V4L2 cameras, or run a live
+// calibration capture session (host/src/capture/).
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <stdexcept>
+
+#include <linux/videodev2.h>
+
+#include "capture/capture_session.hpp"
+#include "capture/frame_convert.hpp"
+#include "capture/v4l2_camera.hpp"
+
+#include "cli.hpp"
+
+namespace axcam::cli {
+
+const char* const capture_help =
+    "usage: axcam capture --list [--device PATHS]\n"
+    "       axcam capture --device PATHS --board SPEC -o DIR [options]\n"
+    "  Captures chart frames from one or several V4L2 cameras for a calibration:\n"
+    "  each frame is searched for the chart, and only sharp frames with the chart in a\n"
+    "  new place are kept. Coverage bars (image-circle periphery, centre, tilt,\n"
+    "  distance) show progress per camera and say when there is enough data. Frames\n"
+    "  are saved as DIR/camK/NNNNNN.png with DIR/manifest.json and\n"
+    "  DIR/camK/observations.json (what axcam calibrate reads); Ctrl-C, a lost camera\n"
+    "  or a full disk lose no frame already reported saved. docs/capture.md.\n"
+    "  --list             the cameras (/dev/video*) with formats, sizes, rates, controls\n"
+    "  --device PATHS     camera device(s), comma-separated: /dev/video0,/dev/video2\n"
+    "  --board SPEC       the chart, as for axcam detect (e.g. charuco:14x10:0.04)\n"
+    "  -o DIR             the session folder     --resume  continue the session in DIR\n"
+    "  --format F         GREY, YUYV, NV12 or MJPG (default: the first of these offered)\n"
+    "  --size WxH         frame size (default: the largest); the driver may adjust it\n"
+    "  --fps F            frame rate (default: the camera's)\n"
+    "  --exposure US      manual exposure, microseconds   --gain G   sensor gain\n"
+    "  --focus F          focus position; autofocus is turned off unless --keep-autofocus\n"
+    "  --trigger CHIP:LINE   pulse this GPIO output to expose every camera at once\n"
+    "  --trigger-rate HZ  pulses per second (2)    --trigger-width US  pulse width (1000)\n"
+    "  --strobe CHIP:LINE    wait for this input's rising edges (an external trigger)\n"
+    "  --button CHIP:LINE    capture one set per press of a button on this input\n"
+    "  --max-sets N       stop after N saved sets   --stop-when-enough  stop when coverage is full\n"
+    "  --max-attempts N   stop after looking at N frame sets\n"
+    "  --max-blur PX      reject frames whose chart edges are wider (default 4)\n"
+    "  --min-move PX      a kept view must differ from every saved one by this mean\n"
+    "                     corner movement (20)\n"
+    "  --sync-ms MS       frames of one trigger must be stamped within this (5)\n"
+    "  --timeout-ms MS    a camera with no frame for this long misses the set (2000)\n"
+    "  --image-circle R   image-circle radius for the coverage bars, px (min(W, H) / 2)\n"
+    "  --no-detect        keep every frame set (no chart search)\n"
+    "  --calibrate MODEL  when done, calibrate each camera: DIR/camK.axc (ocam, central, noncentral)\n"
+    "Exit status: 0 done, 1 stopped by an error (frames saved before are kept), 130 Ctrl-C.\n";
+
+namespace {
+
+std::vector<std::string> split_commas(const std::string& s)
+{
+    std::vector<std::string> out;
+    std::stringstream in(s);
+    for (std::string item; std::getline(in, item, ',');)
+        if (!item.empty()) out.push_back(item);
+    return out;
+}
+
+int integer(const Args& a, const std::string& key, int def, int lo, int hi)
+{
+    const double v = a.number(key, def);
+    if (v != std::floor(v) || v < lo || v > hi)
+        throw std::invalid_argument("--" + key + " expects a whole number in [" + std::to_string(lo) + ", " +
+                                    std::to_string(hi) + "]");
+    return int(v);
+}
+
+void list_cameras(const std::vector<std::string>& paths)
+{
+    const std::vector<std::string> found = paths.empty() ? capture::discover_cameras() : paths;
+    if (found.empty()) {
+        std::printf("no V4L2 capture device found (/dev/video0 ... /dev/video63)\n");
+        return;
+    }
+    for (const std::string& p : found) {
+        try {
+            capture::V4l2Camera cam(p);
+            const capture::DeviceInfo d = cam.info();
+            const capture::Format f = cam.format();
+            std::printf("%s: %s (driver %s, %s)\n", p.c_str(), d.card.c_str(), d.driver.c_str(), d.bus_info.c_str());
+            std::printf("  current: %s %ux%u\n", capture::fourcc_name(f.fourcc).c_str(), f.width, f.height);
+            for (const capture::FormatInfo& fi : d.formats) {
+                std::printf("  %-4s %s%s%s\n", capture::fourcc_name(fi.fourcc).c_str(), fi.description.c_str(),
+                            fi.compressed ? " (compressed)" : "",
+                            capture::format_supported(fi.fourcc) ? "" : "  [axcam cannot convert it]");
+                for (const capture::FrameSize& s : fi.sizes) {
+                    std::printf("       %ux%u", s.width, s.height);
+                    for (double r : s.fps) std::printf(" %.3g", r);
+                    std::printf(s.fps.empty() ? "\n" : " fps\n");
+                }
+            }
+            for (const capture::ControlInfo& c : d.controls)
+                std::printf("  control %-28s %d (range %d..%d, default %d)\n", c.name.c_str(), c.value, c.minimum,
+                            c.maximum, c.default_value);
+        } catch (const capture::CameraError& e) {
+            std::printf("%s\n", e.what());
+        }
+    }
+}
+
+}  // namespace
+
+int cmd_capture(const Args& a)
+{
+    if (a.has("list")) {
+        list_cameras(split_commas(a.get("device")));
+        return 0;
+    }
+    capture::CaptureOptions o;
+    o.devices = split_commas(a.get("device"));
+    if (o.devices.empty()) throw std::invalid_argument("capture: --device PATH is required (axcam capture --list)");
+    o.board = a.get("board");
+    o.dir = a.get("output");
+    o.resume = a.has("resume");
+    if (a.has("format")) o.camera.fourcc = capture::fourcc_from_name(a.get("format"));
+    if (a.has("size")) {
+        unsigned w = 0, h = 0;
+        char tail = 0;
+        if (std::sscanf(a.get("size").c_str(), "%ux%u%c", &w, &h, &tail) != 2 || !w || !h || w > 65535 || h > 65535)
+            throw std::invalid_argument("--size expects WxH, e.g. 1920x1080");
+        o.camera.width = w;
+        o.camera.height = h;
+    }
+    o.camera.fps = a.number("fps", 0);
+    if (o.camera.fps < 0) throw std::invalid_argument("--fps must be positive");
+    if (a.has("exposure")) o.camera.exposure_100us = std::max(1, integer(a, "exposure", 0, 1, 100000000) / 100);
+    if (a.has("gain")) o.camera.gain = integer(a, "gain", 0, 0, 1 << 30);
+    if (a.has("focus")) o.camera.focus = integer(a, "focus", 0, 0, 1 << 30);
+    o.camera.keep_autofocus = a.has("keep-autofocus");
+    o.trigger = a.get("trigger");
+    o.strobe = a.get("strobe");
+    o.button = a.get("button");
+    o.trigger_rate_hz = a.number("trigger-rate", o.trigger_rate_hz);
+    o.trigger_width_us = integer(a, "trigger-width", o.trigger_width_us, 1, 1000000);
+    o.max_sets = integer(a, "max-sets", 0, 0, 1000000);
+    o.max_attempts = integer(a, "max-attempts", 0, 0, 100000000);
+    o.stop_when_enough = a.has("stop-when-enough");
+    o.max_edge_width_px = a.number("max-blur", 0);
+    o.min_move_px = a.number("min-move", o.min_move_px);
+    o.sync_tolerance_ms = a.number("sync-ms", -1);
+    o.frame_timeout_ms = integer(a, "timeout-ms", o.frame_timeout_ms, 1, 3600000);
+    o.circle_radius_px = a.number("image-circle", 0);
+    o.detect = !a.has("no-detect");
+    const std::string model = a.get("calibrate");
+    if (a.has("calibrate") && model != "ocam" && model != "central" && model != "noncentral")
+        throw std::invalid_argument("--calibrate: ocam, central or noncentral");
+
+    capture::install_interrupt_handler();
+    const capture::CaptureResult r = capture::run_capture(o, capture::system_io(), stderr);
+    if (r.exit_code != 0 || !a.has("calibrate")) return r.exit_code;
+    int status = 0;
+    for (size_t k = 0; k < o.devices.size(); ++k) {
+        Args c;
+        c.positional.push_back(o.dir + "/cam" + std::to_string(k) + "/observations.json");
+        c.options["model"] = model;
+        c.options["output"] = o.dir + "/cam" + std::to_string(k) + ".axc";
+        c.options["report"] = o.dir + "/cam" + std::to_string(k) + ".report.json";
+        std::printf("== calibrating camera %zu\n", k);
+        try {
+            if (cmd_calibrate(c) != 0) status = 1;
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "axcam capture: camera %zu: %s\n", k, e.what());
+            status = 1;
+        }
+    }
+    return status;
+}
+
+}  // namespace axcam::cli

@@ -1,0 +1,21 @@
+// host_asserts.hpp — numeric assertions for the C++ host tests that print
+// the value and the limit when they fail. Include after <cmocka.h>.
+#pragma once
+
+#include <cmath>
+
+#define assert_near(value, expected, tol)                                                                    \
+    do {                                                                                                     \
+        const double v_ = (value), e_ = (expected);                                                          \
+        if (!(std::fabs(v_ - e_) <= (tol))) fail_msg("%s = %.6g, expected %.6g +- %g", #value, v_, e_, double(tol)); \
+    } while (0)
+#define assert_below(value, limit)                                                            \
+    do {                                                                                      \
+        const double v_ = (value);                                                            \
+        if (!(v_ <= (limit))) fail_msg("%s = %.6g exceeds %.6g", #value, v_, double(limit)); \
+    } while (0)
+#define assert_above(value, limit)                                                            \
+    do {                                                                                      \
+        const double v_ = (value);                                                            \
+        if (!(v_ >= (limit))) fail_msg("%s = %.6g is below %.6g", #value, v_, double(limit)); \
+    } while (0)
