@@ -720,7 +720,12 @@ bool produce_frame(const std::shared_ptr<Camera>& camp, std::unique_lock<std::mu
     b = BufferInfo{};
     b.state = BufState::done;
     b.sequence = sequence;
-    b.timestamp_ns = ts_ns;
+    // A free-running sensor exposes when the emulation can make the frame:
+    // one that came more than a frame period late (a slow first decode) is
+    // stamped when it is ready, not when it was due.
+    const int64_t now = now_ns();
+    const bool late = !cam.cfg.triggered && now - ts_ns > 1000000000 / int64_t(std::max(1u, cam.fps));
+    b.timestamp_ns = late ? now : ts_ns;
     b.eio = eio;
     b.error = error || (!eio && (!content || content->empty()));
     if (!b.error && !eio) {

@@ -117,7 +117,7 @@ CaptureOptions options(const std::string& name, int cameras)
     for (int k = 0; k < cameras; ++k) o.devices.push_back("/dev/video" + std::to_string(k));
     o.board = kBoard;
     o.dir = (root / name).string();
-    o.frame_timeout_ms = 600;
+    o.frame_timeout_ms = 1500;  // generous: the sanitizer builds decode the first frames slowly
     return o;
 }
 
