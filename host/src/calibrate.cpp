@@ -22,6 +22,7 @@
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
 
+#include "hb_calibration.hpp"
 #include "linear_init.hpp"
 #include "model_math.hpp"
 
@@ -235,6 +236,7 @@ public:
 
 private:
     void initialise();
+    LinearInit hb_start() const;
     bool evaluates(size_t j, size_t i, double* reprojection_px);
     void set_active(size_t j, size_t i, bool on);
     void drop_view(size_t j);
@@ -262,11 +264,23 @@ private:
     CalibrationResult res_;
 };
 
+// Tardif et al.'s HB, polynomial form, with the layout's powers.
+LinearInit Calibrator::hb_start() const
+{
+    HbOptions o;
+    o.noncentral = !layout_.shift_powers.empty();
+    o.form = HbOptions::Form::polynomial;
+    o.f_powers = layout_.distortion_powers;
+    o.shift_powers = layout_.shift_powers;
+    return hb_to_linear_init(hb_calibrate(obs_, o));
+}
+
 // Linear init -> starting parameters, the problem with every corner that
 // can be evaluated there.
 void Calibrator::initialise()
 {
-    const LinearInit init = linear_init(obs_, layout_.distortion_powers, layout_.shift_powers);
+    const LinearInit init = options_.init == "hb" ? hb_start() : linear_init(obs_, layout_.distortion_powers,
+                                                                                layout_.shift_powers);
     res_.warnings = init.warnings;
     layout_.rho_ref = init.rho_ref;
     n_ = layout_.size();

@@ -24,6 +24,8 @@ struct CalibrationOptions {
     double outlier_px = 0;             // > 0: after a first solve drop corners with
                                        // reprojection error > outlier_px and re-solve
     bool progress = false;             // per-iteration progress on stderr
+    std::string init = "tezaur";       // linear start: Tezaur et al. 4.1 (linear_init.hpp) or
+                                       // "hb": Tardif et al.'s homography-based HB (hb_calibration.hpp)
 };
 
 struct CalibrationResult {

@@ -42,6 +42,8 @@ int main(int argc, char** argv)
         {"convert", cli::convert_help, cli::cmd_convert, {}},
         {"undistort", cli::undistort_help, cli::cmd_undistort, {}},
         {"render", cli::render_help, cli::cmd_render, {}},
+        {"patterns", cli::patterns_help, cli::cmd_patterns, {}},
+        {"decode", cli::decode_help, cli::cmd_decode, {"append"}},
         {"capture", cli::capture_help, cli::cmd_capture,
          {"list", "resume", "keep-autofocus", "stop-when-enough", "no-detect"}},
     };

@@ -16,6 +16,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "axcam_map.h"
+#include "render_raster.hpp"
 #include "rng.hpp"
 #include "truth_lens.hpp"
 
@@ -29,15 +30,6 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kBlack = 25, kWhite = 225;  // printed squares and paper
 constexpr double kBack = 170;                // the back of the chart (blank)
 constexpr double kGrey = 120;                // background mid-grey
-constexpr double kFlatTolerance = 1.0;       // grey levels: a 3x3 neighbourhood this flat is not supersampled
-
-uint64_t splitmix64(uint64_t x)
-{
-    x += 0x9e3779b97f4a7c15ull;
-    x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
-    x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
-    return x ^ (x >> 31);
-}
 
 // Value noise in 3-D, in [0, 1]: hashed lattice values, smoothstep-trilinear.
 double lattice(long i, long j, long k)
@@ -74,27 +66,6 @@ double background(const double d[3])
     const double n2 = value_noise(14.0 * d[0] - 3.7, 14.0 * d[1] + 5.3, 14.0 * d[2] - 1.3);
     const double patch = n1 > 0.58 ? 14 : (n1 < 0.42 ? -14 : 0);
     return kGrey + patch + 10 * (n2 - 0.5);
-}
-
-void parallel_rows(uint32_t height, int threads, const std::function<void(uint32_t, uint32_t)>& work)
-{
-    constexpr uint32_t kBlock = 16;
-    std::atomic<uint32_t> next{0};
-    auto run = [&] {
-        for (;;) {
-            const uint32_t y0 = next.fetch_add(kBlock);
-            if (y0 >= height) return;
-            work(y0, std::min(height, y0 + kBlock));
-        }
-    };
-    if (threads <= 1) {
-        run();
-        return;
-    }
-    std::vector<std::thread> pool;
-    for (int i = 0; i < threads - 1; ++i) pool.emplace_back(run);
-    run();
-    for (std::thread& t : pool) t.join();
 }
 
 void check_options(const ChartRenderOptions& o)
@@ -338,83 +309,9 @@ Image ChartRenderer::render(const Pose& pose, const ChartRenderOptions& o) const
         return m.ray_at(px, py, oo, dd) ? m.shade(oo, dd, Rt, t, o.margin_squares) : 0.0;
     };
 
-    // 2. the mean over the pixel's area: N x N samples where the 3 x 3
-    // neighbourhood is not flat or not fully seen, the centre sample elsewhere
-    const int N = o.supersampling;
-    cv::Mat img(int(H), int(W), CV_32F);
-    parallel_rows(H, m.threads, [&](uint32_t y0, uint32_t y1) {
-        for (uint32_t y = y0; y < y1; ++y) {
-            float* row = img.ptr<float>(int(y));
-            for (uint32_t x = 0; x < W; ++x) {
-                const size_t i = size_t(y) * W + x;
-                bool flat = true;
-                if (N > 1) {
-                    // flat: all nine seen and within the tolerance, or none seen
-                    float lo = INFINITY, hi = -INFINITY;
-                    int unseen = 0, seen = 0;
-                    for (int dy = -1; dy <= 1; ++dy)
-                        for (int dx = -1; dx <= 1; ++dx) {
-                            const long xx = long(x) + dx, yy = long(y) + dy;
-                            if (xx < 0 || yy < 0 || xx >= long(W) || yy >= long(H)) continue;
-                            const float c = centre[size_t(yy) * W + size_t(xx)];
-                            if (std::isnan(c)) {
-                                ++unseen;
-                                continue;
-                            }
-                            ++seen;
-                            lo = std::min(lo, c);
-                            hi = std::max(hi, c);
-                        }
-                    flat = seen == 0 || (unseen == 0 && hi - lo <= kFlatTolerance);
-                }
-                if (N == 1 || flat) {
-                    row[x] = std::isnan(centre[i]) ? 0.0f : centre[i];
-                    continue;
-                }
-                double sum = 0;
-                for (int j = 0; j < N; ++j)
-                    for (int k = 0; k < N; ++k) {
-                        // N-rooks ("rotated grid") pattern: every sample in its own
-                        // 1/N^2 column and row, so a straight edge's coverage steps
-                        // by 1/N^2 of a pixel (a regular grid: 1/N, a bias of up
-                        // to 1/(2N) px in the position of an axis-aligned edge)
-                        const double px = x + (k * N + j + 0.5) / (N * N) - 0.5;
-                        const double py = y + (j * N + k + 0.5) / (N * N) - 0.5;
-                        sum += sample(px, py);
-                    }
-                row[x] = float(sum / (N * N));
-            }
-        }
-    });
-
-    // 3. optical blur
-    if (o.blur_sigma_px > 0) cv::GaussianBlur(img, img, cv::Size(0, 0), o.blur_sigma_px, o.blur_sigma_px, cv::BORDER_REPLICATE);
-
-    // 4. vignetting, 5. noise, 8 bits
-    Image out;
-    out.format = AXC_PIXEL_GREY;
-    out.width = W;
-    out.height = H;
-    out.pixels.assign(n, 0);
-    const double R = m.cam.vignetting_radius_px;
-    parallel_rows(H, m.threads, [&](uint32_t y0, uint32_t y1) {
-        for (uint32_t y = y0; y < y1; ++y) {
-            // one stream per row: the same bytes whatever the thread count
-            Rng rng(splitmix64(o.seed * 0x2545f4914f6cdd1dull + y));
-            const float* row = img.ptr<float>(int(y));
-            for (uint32_t x = 0; x < W; ++x) {
-                double v = row[x];
-                if (R > 0 && o.vignetting > 0) {
-                    const double dx = x - m.cam.cx, dy = y - m.cam.cy;
-                    const double s2 = std::min(1.0, (dx * dx + dy * dy) / (R * R));
-                    v *= 1 - o.vignetting * s2 * (2 - s2);  // smooth, flat at the centre and at the rim
-                }
-                if (o.noise_sigma > 0) v += o.noise_sigma * rng.normal();
-                out.pixels[size_t(y) * W + x] = uint8_t(std::clamp(std::floor(v + 0.5), 0.0, 255.0));
-            }
-        }
-    });
-    return out;
+    // 2. the mean over the pixel's area, 3. optical blur, 4. vignetting,
+    // 5. noise, 8 bits (render_raster.hpp)
+    return finish_grey(supersample(W, H, centre, o.supersampling, m.threads, sample), m.cam, o, m.threads);
 }
 
 // ---- conveniences ----------------------------------------------------------------

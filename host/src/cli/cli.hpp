@@ -53,6 +53,7 @@ json pose_json(const Pose& p);
 extern const char *const synth_help, *const eval_help, *const calibrate_help, *const detect_help,
     *const report_help, *const project_help, *const unproject_help, *const info_help, *const convert_help,
     *const undistort_help, *const render_help, *const capture_help;
+extern const char *const patterns_help, *const decode_help;
 
 int cmd_synth(const Args& a);
 int cmd_eval(const Args& a);
@@ -65,5 +66,7 @@ int cmd_convert(const Args& a);
 int cmd_undistort(const Args& a);
 int cmd_render(const Args& a);
 int cmd_capture(const Args& a);
+int cmd_patterns(const Args& a);
+int cmd_decode(const Args& a);
 
 }  // namespace axcam::cli

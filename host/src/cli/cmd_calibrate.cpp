@@ -26,8 +26,11 @@ const char* const calibrate_help =
     "usage: axcam calibrate (OBS.json | --images DIR --board SPEC) [--model ocam|central|noncentral]\n"
     "         [--dist-order K] [--shift-order M] [--sensor affine|homography]\n"
     "         [--cost reprojection|spatial] [--loss none|huber:S|cauchy:S] [--outliers PX]\n"
-    "         -o CAM.axc [--report REPORT.json] [--report-dir DIR] [--compare [--folds N]]\n"
+    "         [--method tezaur|hb] -o CAM.axc [--report REPORT.json] [--report-dir DIR] [--compare [--folds N]]\n"
     "  Linear initialisation (Tezaur et al. 4.1) and Levenberg-Marquardt (Ceres).\n"
+    "  --method      the linear start: tezaur (default) or hb (Tardif et al.'s homography-based\n"
+    "                calibration, docs/hb-calibration.md); dense correspondences (axcam decode)\n"
+    "                are read like corners\n"
     "  --model       noncentral (default): even distortion + viewpoint shift;\n"
     "                central: even distortion; ocam: Scaramuzza/Matlab f0+f2r^2+f3r^3+f4r^4\n"
     "  --dist-order  number of even distortion terms f0, f2, ... (6)\n"
@@ -202,6 +205,8 @@ int cmd_calibrate(const Args& a)
     if (loss.find(':') != std::string::npos) o.loss_scale = std::strtod(loss.c_str() + loss.find(':') + 1, nullptr);
     o.outlier_px = a.number("outliers", 0);
     o.progress = isatty(2);
+    o.init = a.get("method", o.init);
+    if (o.init != "tezaur" && o.init != "hb") throw std::invalid_argument("--method: tezaur or hb");
     const CalibrationResult r = calibrate(obs, o);
     write_camera(r.params, a.get("output"));
     for (const auto& w : r.warnings) std::fprintf(stderr, "calibrate: warning: %s\n", w.c_str());
@@ -222,7 +227,7 @@ int cmd_calibrate(const Args& a)
             params.push_back({{"name", r.parameter_names[i]},
                               {"value", r.parameter_values[i]},
                               {"stddev", i < r.parameter_stddev.size() ? r.parameter_stddev[i] : NAN}});
-        const json report = {{"model", o.model},   {"rms_px", r.rms_px},     {"iterations", r.iterations},
+        const json report = {{"model", o.model},   {"method", o.init},       {"rms_px", r.rms_px},     {"iterations", r.iterations},
                              {"seconds", r.seconds}, {"views", views},       {"parameters", params},
                              {"warnings", r.warnings}};
         write_text_atomic(a.get("report"), report.dump(2) + "\n");

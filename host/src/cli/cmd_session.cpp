@@ -12,8 +12,10 @@
 #include <vector>
 
 #include "board.hpp"
+#include "gray_code.hpp"
 #include "json_io.hpp"
 #include "render_chart.hpp"
+#include "render_screen.hpp"
 #include "synth.hpp"
 
 #include "cli.hpp"
@@ -32,7 +34,11 @@ const char* const synth_help =
     "  --tilt DEG          largest board tilt away from the line of sight (60)\n"
     "  --render charuco|checkerboard  also render each view as\n"
     "                      the camera would have seen it: DIR/images/*.png (blur, vignetting,\n"
-    "                      noise; docs/rendering.md); a ChArUco board lets partial views be read\n";
+    "                      noise; docs/rendering.md); a ChArUco board lets partial views be read\n"
+    "  --patterns WxH[:WMxHM[:P]]  with --render: also render a W x H px screen (WM x HM m,\n"
+    "                      default the board's inner-corner area; narrowest stripes P px,\n"
+    "                      default 2) showing the Gray-code sequence at each view's pose:\n"
+    "                      DIR/patterns/VIEW/pattern_NNN.png (docs/dense-correspondences.md)\n";
 
 int cmd_synth(const Args& a)
 {
@@ -51,6 +57,17 @@ int cmd_synth(const Args& a)
     if (!a.has("output")) throw std::invalid_argument("synth: -o DIR is required");
     if (o.views < 1 || o.noise_px < 0) throw std::invalid_argument("synth: --views >= 1 and --noise >= 0");
     const std::string dir = a.get("output");
+    if (a.has("patterns") && !a.has("render")) throw std::invalid_argument("synth: --patterns needs --render");
+    ScreenSpec screen;  // --patterns: the screen, by default over the board's inner corners
+    screen.width_m = (o.board_cols - 1) * o.square_m;
+    screen.height_m = (o.board_rows - 1) * o.square_m;
+    unsigned stripe = 2;
+    if (a.has("patterns") && std::sscanf(a.get("patterns").c_str(), "%ux%u:%lfx%lf:%u", &screen.width_px,
+                                         &screen.height_px, &screen.width_m, &screen.height_m, &stripe) < 2)
+        throw std::invalid_argument("--patterns expects WxH[:WMxHM[:P]], e.g. 1920x1080:0.52x0.2925:8");
+    if (a.has("patterns") && !(screen.width_m > 0 && screen.height_m > 0))
+        throw std::invalid_argument("--patterns: the screen size must be positive metres");
+    if (a.has("patterns")) make_pattern_sequence(screen.width_px, screen.height_px, stripe);  // checks W, H, P now
     const SynthResult r = synthesize(o);
     write_observations(dir + "/observations.json", r.observations);
     write_truth(dir, r.truth);
@@ -70,6 +87,11 @@ int cmd_synth(const Args& a)
         std::vector<std::string> written;
         render_session(r, board, ro, dir, &written);
         std::printf("synth: %zu images (board %s) -> %s/images\n", written.size(), spec, dir.c_str());
+        if (a.has("patterns")) {
+            render_session_patterns(r, screen, stripe, ro, dir);
+            std::printf("synth: patterns for a %ux%u px, %gx%g m screen -> %s/patterns\n", screen.width_px,
+                        screen.height_px, screen.width_m, screen.height_m, dir.c_str());
+        }
     }
     return 0;
 }
