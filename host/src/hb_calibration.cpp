@@ -100,8 +100,9 @@ struct ViewFit {
     std::vector<Sample> samples;
 };
 
-// (11)-(12) for one view. Returns "" or why the view is unusable.
-std::string radial_constraint(const View& view, const double centre[2], double rho_ref, ViewFit& g)
+}  // namespace
+
+std::string radial_system(const View& view, const double centre[2], double scale_px, RadialSystem& sys)
 {
     const size_t n = view.corners.size();
     if (n < 8) return "too few correspondences (" + std::to_string(n) + " < 8)";
@@ -120,13 +121,30 @@ std::string radial_constraint(const View& view, const double centre[2], double r
     const double s = std::sqrt(cov.trace() / (double)n);
 
     // (11): x (R21 X + R22 Y + t2) - y (R11 X + R12 Y + t1) = 0, h = (R11 R12 t1 R21 R22 t2).
-    Eigen::MatrixXd A((Eigen::Index)n, 6);
+    sys.A.resize((Eigen::Index)n, 6);
     for (size_t i = 0; i < n; ++i) {
         const Corner& k = view.corners[i];
         const double Xh = (k.X - X0) / s, Yh = (k.Y - Y0) / s;
-        const double x = (k.u - centre[0]) / rho_ref, y = (k.v - centre[1]) / rho_ref;
-        A.row((Eigen::Index)i) << -y * Xh, -y * Yh, -y, x * Xh, x * Yh, x;
+        const double x = (k.u - centre[0]) / scale_px, y = (k.v - centre[1]) / scale_px;
+        sys.A.row((Eigen::Index)i) << -y * Xh, -y * Yh, -y, x * Xh, x * Yh, x;
     }
+    sys.X0 = X0;
+    sys.Y0 = Y0;
+    sys.s = s;
+    return "";
+}
+
+namespace {
+
+// (11)-(12) for one view. Returns "" or why the view is unusable.
+std::string radial_constraint(const View& view, const double centre[2], double rho_ref, ViewFit& g)
+{
+    RadialSystem sys;
+    const std::string why = radial_system(view, centre, rho_ref, sys);
+    if (!why.empty()) return why;
+    const Eigen::MatrixXd& A = sys.A;
+    const double X0 = sys.X0, Y0 = sys.Y0, s = sys.s;
+    const size_t n = view.corners.size();
     Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
     const Eigen::VectorXd sv = svd.singularValues();
     if (!(sv(4) > 1e-8 * sv(0))) return "the radial constraint (11) has rank < 5";

@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "axcam.h"
 #include "linear_init.hpp"
 #include "session.hpp"
@@ -66,6 +68,17 @@ struct HbResult {
     double focal_length(double rho) const;
     double shift(double rho) const;
 };
+
+// The radial constraint (11) of one view as a homogeneous system A h = 0 in
+// h = (R11 R12 t1 R21 R22 t2), with the chart points centred on (X0, Y0) and
+// divided by s, the image points relative to `centre` divided by scale_px.
+// Returns "" or why the view cannot give it (too few points, collinear).
+// Shared by HB and the distortion-centre search (distortion_centre.hpp).
+struct RadialSystem {
+    Eigen::MatrixXd A;
+    double X0 = 0, Y0 = 0, s = 1;
+};
+std::string radial_system(const View& view, const double centre[2], double scale_px, RadialSystem& system);
 
 // Throws std::invalid_argument for bad options, std::runtime_error when fewer
 // than 3 views are usable or the joint system is singular. Views that are
