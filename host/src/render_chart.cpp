@@ -232,26 +232,7 @@ ChartRenderer::ChartRenderer(const ChartCamera& camera, const BoardSpec& board, 
         if (m.charuco.type() != CV_8UC1) throw std::runtime_error("render: unexpected ChArUco image type");
     }
 
-    const size_t n = size_t(camera.width) * camera.height;
-    m.rays.assign(6 * n, 0.0f);
-    m.valid.assign(n, 0);
-    parallel_rows(camera.height, m.threads, [&](uint32_t y0, uint32_t y1) {
-        for (uint32_t y = y0; y < y1; ++y)
-            for (uint32_t x = 0; x < camera.width; ++x) {
-                const double p[2] = {double(x), double(y)};
-                double o[3], d[3];
-                const size_t i = size_t(y) * camera.width + x;
-                if (!camera.ray(p, o, d)) continue;
-                bool finite = true;
-                for (int k = 0; k < 3; ++k) finite = finite && std::isfinite(o[k]) && std::isfinite(d[k]);
-                if (!finite) continue;
-                for (int k = 0; k < 3; ++k) {
-                    m.rays[6 * i + k] = float(o[k]);
-                    m.rays[6 * i + 3 + k] = float(d[k]);
-                }
-                m.valid[i] = 1;
-            }
-    });
+    cache_pixel_rays(camera, m.threads, m.rays, m.valid);
 }
 
 ChartRenderer::~ChartRenderer() = default;

@@ -64,6 +64,30 @@ void parallel_rows(uint32_t height, int threads, const std::function<void(uint32
     for (std::thread& t : pool) t.join();
 }
 
+void cache_pixel_rays(const ChartCamera& camera, int threads, std::vector<float>& rays, std::vector<uint8_t>& valid)
+{
+    const size_t n = size_t(camera.width) * camera.height;
+    rays.assign(6 * n, 0.0f);
+    valid.assign(n, 0);
+    parallel_rows(camera.height, threads, [&](uint32_t y0, uint32_t y1) {
+        for (uint32_t y = y0; y < y1; ++y)
+            for (uint32_t x = 0; x < camera.width; ++x) {
+                const double p[2] = {double(x), double(y)};
+                double o[3], d[3];
+                const size_t i = size_t(y) * camera.width + x;
+                if (!camera.ray(p, o, d)) continue;
+                bool finite = true;
+                for (int k = 0; k < 3; ++k) finite = finite && std::isfinite(o[k]) && std::isfinite(d[k]);
+                if (!finite) continue;
+                for (int k = 0; k < 3; ++k) {
+                    rays[6 * i + k] = float(o[k]);
+                    rays[6 * i + 3 + k] = float(d[k]);
+                }
+                valid[i] = 1;
+            }
+    });
+}
+
 cv::Mat supersample(uint32_t W, uint32_t H, const std::vector<float>& centre, int N, int threads,
                     const std::function<double(double, double)>& sample)
 {

@@ -19,6 +19,10 @@ namespace axcam {
 // work(y0, y1) on blocks of rows, on `threads` threads (<= 1: this one).
 void parallel_rows(uint32_t height, int threads, const std::function<void(uint32_t, uint32_t)>& work);
 
+// The ray of every pixel centre: rays[6 i ..] = origin, direction (float),
+// valid[i] = 1 where the camera sees (a finite ray), i = y * width + x.
+void cache_pixel_rays(const ChartCamera& camera, int threads, std::vector<float>& rays, std::vector<uint8_t>& valid);
+
 // The mean over each pixel's area: N x N samples (N-rooks pattern) where the
 // 3 x 3 neighbourhood of pixel-centre values `centre` (NaN: unseen) is not
 // flat or not fully seen, the centre value elsewhere (unseen: 0).

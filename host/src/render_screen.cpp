@@ -75,23 +75,7 @@ ScreenRenderer::ScreenRenderer(const ChartCamera& camera, const ScreenSpec& scre
     m.cam = camera;
     m.screen = screen;
     m.threads = threads > 0 ? threads : std::max(1, int(std::thread::hardware_concurrency()));
-    const size_t n = size_t(camera.width) * camera.height;
-    m.rays.assign(6 * n, 0.0f);
-    m.valid.assign(n, 0);
-    parallel_rows(camera.height, m.threads, [&](uint32_t y0, uint32_t y1) {
-        for (uint32_t y = y0; y < y1; ++y)
-            for (uint32_t x = 0; x < camera.width; ++x) {
-                const double p[2] = {double(x), double(y)};
-                double o[3], d[3];
-                if (!camera.ray(p, o, d)) continue;
-                const size_t i = size_t(y) * camera.width + x;
-                for (int k = 0; k < 3; ++k) {
-                    m.rays[6 * i + k] = float(o[k]);
-                    m.rays[6 * i + 3 + k] = float(d[k]);
-                }
-                m.valid[i] = 1;
-            }
-    });
+    cache_pixel_rays(camera, m.threads, m.rays, m.valid);
 }
 
 ScreenRenderer::~ScreenRenderer() = default;
