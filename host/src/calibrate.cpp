@@ -22,8 +22,10 @@
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
 
+#include "distortion_centre.hpp"
 #include "hb_calibration.hpp"
 #include "linear_init.hpp"
+#include "rcc_calibration.hpp"
 #include "model_math.hpp"
 
 namespace axcam {
@@ -148,6 +150,9 @@ IntrinsicLayout layout_for(const CalibrationOptions& o)
         bad("loss must be none, huber or cauchy, not '" + o.loss + "'");
     if (o.loss != "none" && !(o.loss_scale > 0)) bad("loss_scale must be positive");
     if (!(o.outlier_px >= 0)) bad("outlier_px must be >= 0");
+    if (o.init != "tezaur" && o.init != "hb" && o.init != "rcc")
+        bad("init must be tezaur, hb or rcc, not '" + o.init + "'");
+    if (std::isfinite(o.centre[0]) != std::isfinite(o.centre[1])) bad("centre needs both coordinates");
     IntrinsicLayout L;
     L.distortion_powers.clear();
     L.shift_powers.clear();
@@ -236,7 +241,9 @@ public:
 
 private:
     void initialise();
-    LinearInit hb_start() const;
+    HbOptions hb_options() const;
+    void choose_centre();
+    LinearInit linear_start() const;
     bool evaluates(size_t j, size_t i, double* reprojection_px);
     void set_active(size_t j, size_t i, bool on);
     void drop_view(size_t j);
@@ -257,6 +264,7 @@ private:
     SolverState state_;
     ValidRadiusCallback callback_;
     double spatial_scale_ = 1.0;
+    double centre_[2] = {0, 0};               // distortion centre of the linear start
     std::unique_ptr<ceres::LossFunction> loss_;
     std::unique_ptr<ceres::Problem> problem_;
     std::vector<std::vector<ceres::ResidualBlockId>> active_;  // per corner; null: not in the problem
@@ -265,23 +273,55 @@ private:
 };
 
 // Tardif et al.'s HB, polynomial form, with the layout's powers.
-LinearInit Calibrator::hb_start() const
+HbOptions Calibrator::hb_options() const
 {
     HbOptions o;
     o.noncentral = !layout_.shift_powers.empty();
     o.form = HbOptions::Form::polynomial;
     o.f_powers = layout_.distortion_powers;
     o.shift_powers = layout_.shift_powers;
-    return hb_to_linear_init(hb_calibrate(obs_, o));
+    o.centre[0] = centre_[0];
+    o.centre[1] = centre_[1];
+    return o;
+}
+
+// The distortion centre of the linear start: given, searched, or the image's.
+void Calibrator::choose_centre()
+{
+    centre_[0] = std::isfinite(options_.centre[0]) ? options_.centre[0] : 0.5 * (obs_.image_width - 1);
+    centre_[1] = std::isfinite(options_.centre[1]) ? options_.centre[1] : 0.5 * (obs_.image_height - 1);
+    if (!options_.search_centre) return;
+    const Observations thin = thin_for_centre_search(obs_);
+    CentreSearchOptions co;
+    co.start[0] = centre_[0];
+    co.start[1] = centre_[1];
+    const CentreSearchResult r = find_distortion_centre(thin, hb_options(), co);
+    centre_[0] = r.centre[0];
+    centre_[1] = r.centre[1];
+    res_.centre_search_seconds = r.seconds;
+}
+
+LinearInit Calibrator::linear_start() const
+{
+    if (options_.init == "hb") return hb_to_linear_init(hb_calibrate(obs_, hb_options()));
+    if (options_.init == "rcc") {
+        RccOptions o;
+        o.centre[0] = centre_[0];
+        o.centre[1] = centre_[1];
+        return hb_to_linear_init(rcc_calibrate(obs_, o).circles, layout_.distortion_powers, layout_.shift_powers);
+    }
+    return linear_init(obs_, layout_.distortion_powers, layout_.shift_powers, 0, centre_);
 }
 
 // Linear init -> starting parameters, the problem with every corner that
 // can be evaluated there.
 void Calibrator::initialise()
 {
-    const LinearInit init = options_.init == "hb" ? hb_start() : linear_init(obs_, layout_.distortion_powers,
-                                                                                layout_.shift_powers);
+    choose_centre();
+    const LinearInit init = linear_start();
     res_.warnings = init.warnings;
+    res_.linear_centre[0] = init.centre[0];
+    res_.linear_centre[1] = init.centre[1];
     layout_.rho_ref = init.rho_ref;
     n_ = layout_.size();
     block_ = block_size_for(n_);
@@ -554,6 +594,11 @@ CalibrationResult Calibrator::run()
     check_observations(obs_);
     initialise();
     stage("linear initialisation");
+    if (!options_.refine) {  // the linear start as it is: no optimisation, no covariance
+        res_.parameter_stddev.assign(n_, std::nan(""));
+        finish();
+        return res_;
+    }
     double cost = solve("Levenberg-Marquardt");
     // Bring back corners that were outside the initial valid radius, drop
     // outliers; re-solve until the set of corners settles.

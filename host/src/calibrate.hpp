@@ -4,6 +4,7 @@
 // (25). Derivation and problem layout: docs/calibration.md.
 #pragma once
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -24,8 +25,14 @@ struct CalibrationOptions {
     double outlier_px = 0;             // > 0: after a first solve drop corners with
                                        // reprojection error > outlier_px and re-solve
     bool progress = false;             // per-iteration progress on stderr
-    std::string init = "tezaur";       // linear start: Tezaur et al. 4.1 (linear_init.hpp) or
-                                       // "hb": Tardif et al.'s homography-based HB (hb_calibration.hpp)
+    std::string init = "tezaur";       // linear start: Tezaur et al. 4.1 (linear_init.hpp),
+                                       // "hb": Tardif et al.'s homography-based HB (hb_calibration.hpp),
+                                       // "rcc": their right-cone constraint (rcc_calibration.hpp; central,
+                                       // dense correspondences; the shift starts at 0)
+    // Distortion centre the linear start assumes, px; NaN: the image centre.
+    double centre[2] = {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
+    bool search_centre = false;        // find it first (distortion_centre.hpp; HB's criterion)
+    bool refine = true;                // false: the linear start as the result (no Levenberg-Marquardt)
 };
 
 struct CalibrationResult {
@@ -39,6 +46,8 @@ struct CalibrationResult {
     std::vector<std::string> parameter_names;  // free intrinsics, IntrinsicLayout::names()
     std::vector<double> parameter_values, parameter_stddev;  // stddev: NaN if unknown
     std::vector<std::string> warnings;
+    double linear_centre[2] = {0, 0};  // the distortion centre the linear start used, px
+    double centre_search_seconds = 0;  // search_centre: time of the search
 };
 
 // Throws std::invalid_argument for bad options and std::runtime_error for

@@ -230,4 +230,30 @@ CentreSearchResult find_distortion_centre(const Observations& obs, const HbOptio
     return r;
 }
 
+Observations thin_for_centre_search(const Observations& obs, size_t per_view)
+{
+    Observations thin = obs;
+    for (View& v : thin.views) {
+        const size_t n = v.corners.size();
+        if (per_view == 0 || n <= per_view) continue;
+        std::vector<Corner> kept;
+        for (size_t i = 0; i < per_view; ++i) kept.push_back(v.corners[i * n / per_view]);
+        v.corners = kept;
+    }
+    return thin;
+}
+
+std::vector<double> criterion_surface(const Observations& obs, const HbOptions& base, CentreCriterion criterion,
+                                      const double centre[2], int n, double step)
+{
+    if (n < 1 || !(step > 0)) throw std::invalid_argument("criterion_surface: n >= 1 and step > 0");
+    std::vector<double> out((size_t)n * n);
+    for (int iy = 0; iy < n; ++iy)
+        for (int ix = 0; ix < n; ++ix) {
+            const double c[2] = {centre[0] + (ix - (n - 1) / 2.0) * step, centre[1] + (iy - (n - 1) / 2.0) * step};
+            out[(size_t)iy * n + ix] = centre_criterion(obs, base, criterion, c);
+        }
+    return out;
+}
+
 }  // namespace axcam

@@ -62,4 +62,14 @@ double centre_criterion(const Observations& obs, const HbOptions& base, CentreCr
 CentreSearchResult find_distortion_centre(const Observations& obs, const HbOptions& base,
                                           const CentreSearchOptions& options = CentreSearchOptions());
 
+// Dense input thinned to about `per_view` correspondences a view (every
+// k-th, so spread over the image as the input is): keeps the search to
+// seconds and its criterion smooth. Sparse views are kept as they are.
+Observations thin_for_centre_search(const Observations& obs, size_t per_view = 2000);
+
+// The criterion on an n x n grid of the given step around `centre`
+// (row-major, y outer), e.g. to plot it.
+std::vector<double> criterion_surface(const Observations& obs, const HbOptions& base, CentreCriterion criterion,
+                                      const double centre[2], int n, double step);
+
 }  // namespace axcam

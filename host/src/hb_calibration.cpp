@@ -374,23 +374,29 @@ void check_options(const HbOptions& o)
 
 }  // namespace
 
+double correspondence_radius(const Observations& obs, const double given_centre[2], double given_rho_ref,
+                             const char* who, double centre[2])
+{
+    centre[0] = std::isfinite(given_centre[0]) ? given_centre[0] : 0.5 * (obs.image_width - 1);
+    centre[1] = std::isfinite(given_centre[1]) ? given_centre[1] : 0.5 * (obs.image_height - 1);
+    double rho_ref = given_rho_ref > 0 ? given_rho_ref : 0.0;
+    for (const View& v : obs.views)
+        for (const Corner& k : v.corners) {
+            if (!std::isfinite(k.X) || !std::isfinite(k.Y) || !std::isfinite(k.u) || !std::isfinite(k.v))
+                throw std::runtime_error(std::string(who) + ": non-finite correspondence in view '" + v.name + "'");
+            if (!(given_rho_ref > 0)) rho_ref = std::max(rho_ref, std::hypot(k.u - centre[0], k.v - centre[1]));
+        }
+    if (!(rho_ref > 0)) throw std::runtime_error(std::string(who) + ": no correspondences away from the centre");
+    return rho_ref;
+}
+
 HbResult hb_calibrate(const Observations& obs, const HbOptions& o)
 {
     check_options(o);
     HbResult out;
     out.form = o.form;
     out.noncentral = o.noncentral;
-    out.centre[0] = std::isfinite(o.centre[0]) ? o.centre[0] : 0.5 * (obs.image_width - 1);
-    out.centre[1] = std::isfinite(o.centre[1]) ? o.centre[1] : 0.5 * (obs.image_height - 1);
-    double rho_ref = o.rho_ref;
-    for (const View& v : obs.views)
-        for (const Corner& k : v.corners) {
-            if (!std::isfinite(k.X) || !std::isfinite(k.Y) || !std::isfinite(k.u) || !std::isfinite(k.v))
-                throw std::runtime_error("hb_calibrate: non-finite correspondence in view '" + v.name + "'");
-            if (!(o.rho_ref > 0))
-                rho_ref = std::max(rho_ref, std::hypot(k.u - out.centre[0], k.v - out.centre[1]));
-        }
-    if (!(rho_ref > 0)) throw std::runtime_error("hb_calibrate: no correspondences away from the centre");
+    const double rho_ref = correspondence_radius(obs, o.centre, o.rho_ref, "hb_calibrate", out.centre);
     out.rho_ref = rho_ref;
 
     // Per view: (11)-(12) and the provisional sign of (r31, r32).
@@ -592,21 +598,52 @@ double HbResult::shift(double rho) const
     return interpolate(bin_rho, bin_shift, rho);
 }
 
-LinearInit hb_to_linear_init(const HbResult& hb)
+LinearInit hb_to_linear_init(const HbResult& hb, const std::vector<int>& f_powers,
+                             const std::vector<int>& shift_powers)
 {
-    if (hb.form != HbOptions::Form::polynomial)
-        throw std::invalid_argument("hb_to_linear_init: needs the POLYNOMIAL form");
     LinearInit init;
     init.centre[0] = hb.centre[0];
     init.centre[1] = hb.centre[1];
     init.rho_ref = hb.rho_ref;
-    init.distortion_powers = hb.f_powers;
-    init.distortion = hb.f_coeffs;
-    init.shift_powers = hb.shift_powers;
-    init.viewpoint_shift = hb.shift_coeffs;
     init.poses = hb.poses;
     init.view_used = hb.view_used;
     init.warnings = hb.warnings;
+    if (hb.form == HbOptions::Form::polynomial) {
+        init.distortion_powers = hb.f_powers;
+        init.distortion = hb.f_coeffs;
+        init.shift_powers = hb.shift_powers;
+        init.viewpoint_shift = hb.shift_coeffs;
+        return init;
+    }
+    // Weighted least squares over the knots, in t = rho / rho_ref.
+    const size_t K = hb.bin_rho.size();
+    if (K < f_powers.size() + 1 || (hb.noncentral && K < shift_powers.size() + 1))
+        throw std::invalid_argument("hb_to_linear_init: " + std::to_string(K) + " circles are too few for the fit");
+    auto fit = [&](const std::vector<int>& powers, const std::vector<double>& values) {
+        Eigen::MatrixXd A((Eigen::Index)K, (Eigen::Index)powers.size());
+        Eigen::VectorXd b((Eigen::Index)K);
+        for (size_t k = 0; k < K; ++k) {
+            const double w = std::sqrt((double)std::max(1, hb.bin_count[k])), t = hb.bin_rho[k] / hb.rho_ref;
+            for (size_t p = 0; p < powers.size(); ++p) A((Eigen::Index)k, (Eigen::Index)p) = w * std::pow(t, powers[p]);
+            b((Eigen::Index)k) = w * values[k];
+        }
+        const Eigen::VectorXd c = A.colPivHouseholderQr().solve(b);
+        return std::vector<double>(c.data(), c.data() + c.size());
+    };
+    init.distortion_powers = f_powers;
+    init.distortion = fit(f_powers, hb.bin_f);
+    init.shift_powers = shift_powers;
+    init.viewpoint_shift.assign(shift_powers.size(), 0.0);
+    if (hb.noncentral && !shift_powers.empty()) {
+        // The knots' gauge (t_d = 0 at gauge_rho) moved to g(0) = 0: a
+        // constant in g is the poses' displacement along the axis.
+        std::vector<int> with_constant = {0};
+        with_constant.insert(with_constant.end(), shift_powers.begin(), shift_powers.end());
+        const std::vector<double> g = fit(with_constant, hb.bin_shift);
+        std::copy(g.begin() + 1, g.end(), init.viewpoint_shift.begin());
+        for (size_t j = 0; j < init.poses.size(); ++j)
+            if (init.view_used[j]) init.poses[j].t[2] -= g[0];
+    }
     return init;
 }
 

@@ -80,16 +80,28 @@ struct RadialSystem {
 };
 std::string radial_system(const View& view, const double centre[2], double scale_px, RadialSystem& system);
 
+// Shared by the linear methods on correspondences (HB, RCC): the distortion
+// centre (`given`, or the image centre where NaN) into centre_out, and
+// rho_ref (`given` if > 0, else the largest radius of a correspondence).
+// Throws std::runtime_error naming `who` for a non-finite correspondence or
+// none away from the centre.
+double correspondence_radius(const Observations& obs, const double given_centre[2], double given_rho_ref,
+                             const char* who, double centre_out[2]);
+
 // Throws std::invalid_argument for bad options, std::runtime_error when fewer
 // than 3 views are usable or the joint system is singular. Views that are
 // degenerate (fewer than 8 correspondences, collinear chart points, rank of
 // (11) below 5, no clear choice among the 4 rotations) are skipped with a warning.
 HbResult hb_calibrate(const Observations& obs, const HbOptions& options);
 
-// The POLYNOMIAL result as the starting point that calibrate.cpp builds from
-// linear_init() (same fields, same conventions). Throws std::invalid_argument
-// for a DISCRETE result.
-LinearInit hb_to_linear_init(const HbResult& hb);
+// The result as the starting point that calibrate.cpp builds from
+// linear_init() (same fields, same conventions). POLYNOMIAL: as it is.
+// DISCRETE (HB's or RCC's circles): f fitted over the knots, weighted by
+// their counts, as a polynomial in t = rho / rho_ref with `f_powers`, the
+// shift likewise with `shift_powers` (zero for a central result). Throws
+// std::invalid_argument for fewer knots than coefficients.
+LinearInit hb_to_linear_init(const HbResult& hb, const std::vector<int>& f_powers = {0, 2, 4, 6, 8, 10},
+                             const std::vector<int>& shift_powers = {2, 4});
 
 // The result as runtime parameters: identity sensor at the centre; POLYNOMIAL:
 // AXC_RADIAL_POLY f and g; DISCRETE: AXC_RADIAL_TABLE f and g with `samples`

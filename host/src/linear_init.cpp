@@ -165,13 +165,13 @@ std::string choose_sign(ViewGeometry& g, double rho_ref)
 }  // namespace
 
 LinearInit linear_init(const Observations& obs, const std::vector<int>& distortion_powers,
-                       const std::vector<int>& shift_powers, double rho_ref)
+                       const std::vector<int>& shift_powers, double rho_ref, const double* centre)
 {
     if (std::find(distortion_powers.begin(), distortion_powers.end(), 0) == distortion_powers.end())
         throw std::invalid_argument("linear_init: the distortion needs the constant term f0");
     LinearInit out;
-    out.centre[0] = 0.5 * (obs.image_width - 1);
-    out.centre[1] = 0.5 * (obs.image_height - 1);
+    out.centre[0] = centre ? centre[0] : 0.5 * (obs.image_width - 1);
+    out.centre[1] = centre ? centre[1] : 0.5 * (obs.image_height - 1);
     out.distortion_powers = distortion_powers;
     out.shift_powers = shift_powers;
     if (!(rho_ref > 0)) {

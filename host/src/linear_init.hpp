@@ -28,7 +28,8 @@ struct LinearInit {
 // chart points, rank-deficient (18), no consistent sign) is skipped with a
 // warning. Throws std::runtime_error when fewer than 3 views remain or the
 // joint system (23) is singular or gives f(0) <= 0.
+// centre: the distortion centre assumed, px; null: the image centre.
 LinearInit linear_init(const Observations& obs, const std::vector<int>& distortion_powers,
-                       const std::vector<int>& shift_powers, double rho_ref = 0);
+                       const std::vector<int>& shift_powers, double rho_ref = 0, const double* centre = nullptr);
 
 }  // namespace axcam

@@ -33,7 +33,7 @@ int main(int argc, char** argv)
     const std::vector<Command> commands = {
         {"synth", cli::synth_help, cli::cmd_synth, {}},
         {"detect", cli::detect_help, cli::cmd_detect, {}},
-        {"calibrate", cli::calibrate_help, cli::cmd_calibrate, {"compare"}},
+        {"calibrate", cli::calibrate_help, cli::cmd_calibrate, {"compare", "linear-only"}},
         {"report", cli::report_help, cli::cmd_report, {}},
         {"eval", cli::eval_help, cli::cmd_eval, {}},
         {"project", cli::project_help, [](const Args& a) { return cli::cmd_project(a, false); }, {}},
@@ -44,6 +44,7 @@ int main(int argc, char** argv)
         {"render", cli::render_help, cli::cmd_render, {}},
         {"patterns", cli::patterns_help, cli::cmd_patterns, {}},
         {"decode", cli::decode_help, cli::cmd_decode, {"append"}},
+        {"centre", cli::centre_help, cli::cmd_centre, {}},
         {"capture", cli::capture_help, cli::cmd_capture,
          {"list", "resume", "keep-autofocus", "stop-when-enough", "no-detect"}},
     };

@@ -236,4 +236,64 @@ SynthResult synthesize(const SynthOptions& o)
     return r;
 }
 
+Observations synthesize_dense(const SynthResult& session, const SynthOptions& o, double step_px, double sigma_m,
+                              double width_m, double height_m, double pixel_sigma_px)
+{
+    if (!(pixel_sigma_px >= 0) || !std::isfinite(pixel_sigma_px))
+        throw std::invalid_argument("synth: dense pixel noise must be >= 0");
+    if (!(step_px >= 1) || !(sigma_m >= 0) || !std::isfinite(sigma_m))
+        throw std::invalid_argument("synth: dense step must be >= 1 px and its noise >= 0");
+    const TruthModel truth(session.truth.lens);
+    const TruthLens& lens = truth.lens();
+    if (!(width_m > 0)) width_m = (o.board_cols - 1) * o.square_m;
+    if (!(height_m > 0)) height_m = (o.board_rows - 1) * o.square_m;
+    Rng rng(o.seed ^ 0x2545f4914f6cdd1dull);
+    Observations out;
+    out.image_width = lens.image_width;
+    out.image_height = lens.image_height;
+    // The pixels' rays once, then each view's plane.
+    struct Ray {
+        double u, v;
+        Vec3 origin, dir;
+    };
+    std::vector<Ray> rays;
+    for (double v = 0; v <= lens.image_height - 1; v += step_px)
+        for (double u = 0; u <= lens.image_width - 1; u += step_px) {
+            Ray r{u, v, {}, {}};
+            const double uv[2] = {u, v};
+            if (truth.unproject(uv, r.origin.data(), r.dir.data())) rays.push_back(r);
+        }
+    for (size_t j = 0; j < session.observations.views.size(); ++j) {
+        const Pose& p = session.truth.poses[j];
+        const Vec3 n = {p.R[2], p.R[5], p.R[8]}, t = {p.t[0], p.t[1], p.t[2]};  // chart normal, origin
+        View view;
+        view.name = session.observations.views[j].name;
+        for (const Ray& r : rays) {
+            const double nd = dot(n, r.dir);
+            if (std::fabs(nd) < 1e-12) continue;
+            const double s = (dot(n, t) - dot(n, r.origin)) / nd;
+            if (!(s > 0)) continue;
+            const Vec3 P = {r.origin[0] + s * r.dir[0] - t[0], r.origin[1] + s * r.dir[1] - t[1],
+                            r.origin[2] + s * r.dir[2] - t[2]};
+            if (std::sqrt(dot(r.dir, r.dir)) * s < kMinCornerDistance) continue;
+            Corner c;  // chart coordinates: R^T (P - t)
+            c.X = p.R[0] * P[0] + p.R[3] * P[1] + p.R[6] * P[2];
+            c.Y = p.R[1] * P[0] + p.R[4] * P[1] + p.R[7] * P[2];
+            if (c.X < 0 || c.Y < 0 || c.X > width_m || c.Y > height_m) continue;
+            c.X += sigma_m * rng.normal();
+            c.Y += sigma_m * rng.normal();
+            c.u = r.u;
+            c.v = r.v;
+            if (pixel_sigma_px > 0) {
+                c.u += pixel_sigma_px * rng.normal();
+                c.v += pixel_sigma_px * rng.normal();
+                if (!in_image(lens, c.u, c.v)) continue;
+            }
+            view.corners.push_back(c);
+        }
+        out.views.push_back(std::move(view));
+    }
+    return out;
+}
+
 }  // namespace axcam

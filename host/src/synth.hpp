@@ -35,4 +35,16 @@ struct SynthResult {
 // std::runtime_error if the charts cannot be placed (board far too large).
 SynthResult synthesize(const SynthOptions& options);
 
+// Dense plane-image correspondences of the same session, as `axcam decode`
+// gives them from Gray-code pictures of a flat screen held where each chart
+// was (docs/dense-correspondences.md): for every pixel on a grid of step
+// step_px inside the image circle whose true ray meets the screen (the
+// board's inner-corner area, width_m x height_m from its origin corner;
+// <= 0: that area), the screen point, with Gaussian noise of sigma_m (metres)
+// on X and Y; the pixel is exact unless pixel_sigma_px > 0 (then Gaussian
+// noise on u and v as well, a stand-in for noise stated in pixels). Same
+// views, names and order as session.observations. Deterministic from the seed.
+Observations synthesize_dense(const SynthResult& session, const SynthOptions& options, double step_px,
+                              double sigma_m, double width_m = 0, double height_m = 0, double pixel_sigma_px = 0);
+
 }  // namespace axcam

@@ -28,6 +28,7 @@
 extern "C" {
 #include <cmocka.h>
 }
+#include "support/host_asserts.hpp"
 
 namespace {
 
@@ -61,7 +62,7 @@ void test_help_and_usage(void**)
     assert_int_equal(run("--help").status, 0);
     assert_int_equal(run("").status, 2);
     for (const char* c :
-         {"synth", "calibrate", "eval", "project", "unproject", "info", "convert", "undistort", "render", "capture"}) {
+         {"synth", "calibrate", "eval", "project", "unproject", "info", "convert", "undistort", "render", "capture", "centre"}) {
         const Run r = run(std::string(c) + " --help");
         assert_int_equal(r.status, 0);
         assert_true(contains(r, "usage: axcam"));
@@ -136,6 +137,38 @@ void test_synth_calibrate_eval_project(void**)
     assert_int_equal(std::sscanf(r.out.c_str(), "%lf %lf %lf %lf %lf %lf", o, o + 1, o + 2, d, d + 1, d + 2), 6);
     const double s = (1 - o[2]) / d[2];  // reach z = 1
     assert_true(std::fabs(o[0] + s * d[0] - 0.1) < 1e-4 && std::fabs(o[1] + s * d[1] - 0.2) < 1e-4);
+}
+
+// Dense correspondences (computed as axcam decode would give them) through
+// the centre search and RCC + refinement, as docs/rcc-calibration.md shows.
+void test_dense_rcc_chain(void**)
+{
+    const std::string d = dir + "/dense";
+    Run r = run("synth --lens fisheye185-central --views 5 --seed 2 --dense 16 -o " + d);
+    assert_int_equal(r.status, 0);
+    assert_true(contains(r, "dense correspondences"));
+    r = run("centre " + d + "/dense.json --model central --truth " + d + " --plot " + d + "/surface.png --surface 9:2 --json " +
+            d + "/centre.json");
+    assert_int_equal(r.status, 0);
+    double err = 1e9;
+    const size_t at = r.out.find(" px from the true principal point");
+    assert_true(at != std::string::npos);
+    err = std::strtod(r.out.c_str() + r.out.rfind("centre: ", at) + 8, nullptr);
+    assert_below(err, 0.5);
+    assert_true(std::ifstream(d + "/surface.png").good());
+    r = run("calibrate " + d + "/dense.json --model central --method rcc --centre search -o " + d +
+            "/rcc.axc --report " + d + "/rcc.json");
+    assert_int_equal(r.status, 0);
+    r = run("eval " + d + "/rcc.axc --truth " + d + " --report " + d + "/rcc.json --json " + d + "/e.json");
+    assert_int_equal(r.status, 0);
+    std::ifstream ej(d + "/e.json");
+    const std::string e((std::istreambuf_iterator<char>(ej)), std::istreambuf_iterator<char>());
+    const size_t pp = e.find("\"principal_point_px\":");
+    assert_true(pp != std::string::npos);
+    assert_below(std::strtod(e.c_str() + pp + 21, nullptr), 0.5);
+    r = run("calibrate " + dir + "/observations.json --method rcc -o " + d + "/x.axc");  // sparse corners
+    assert_int_equal(r.status, 1);
+    assert_true(contains(r, "RCC needs dense correspondences"));
 }
 
 // OCamCalib's cam2world (its C reference code's equations) against the
@@ -273,6 +306,7 @@ int main()
         cmocka_unit_test(test_help_and_usage),
         cmocka_unit_test(test_bad_input_gets_clear_errors),
         cmocka_unit_test(test_synth_calibrate_eval_project),
+        cmocka_unit_test(test_dense_rcc_chain),
         cmocka_unit_test(test_convert_ocamcalib_exact),
         cmocka_unit_test(test_undistort),
     };

@@ -46,6 +46,9 @@ Args parse(int argc, char** argv, const std::vector<std::string>& flags);
 axc_params read_camera(const std::string& path);
 void write_camera(const axc_params& p, const std::string& path);
 
+// observations.json with "dense": true and the screen (a JSON object's text).
+void write_dense(const std::string& path, const Observations& obs, const std::string& screen);
+
 json stats_json(const ErrorStats& s);
 json pose_json(const Pose& p);
 
@@ -53,9 +56,10 @@ json pose_json(const Pose& p);
 extern const char *const synth_help, *const eval_help, *const calibrate_help, *const detect_help,
     *const report_help, *const project_help, *const unproject_help, *const info_help, *const convert_help,
     *const undistort_help, *const render_help, *const capture_help;
-extern const char *const patterns_help, *const decode_help;
+extern const char *const patterns_help, *const decode_help, *const centre_help;
 
 int cmd_synth(const Args& a);
+int cmd_centre(const Args& a);
 int cmd_eval(const Args& a);
 int cmd_calibrate(const Args& a);
 int cmd_detect(const Args& a);

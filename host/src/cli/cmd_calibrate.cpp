@@ -26,11 +26,16 @@ const char* const calibrate_help =
     "usage: axcam calibrate (OBS.json | --images DIR --board SPEC) [--model ocam|central|noncentral]\n"
     "         [--dist-order K] [--shift-order M] [--sensor affine|homography]\n"
     "         [--cost reprojection|spatial] [--loss none|huber:S|cauchy:S] [--outliers PX]\n"
-    "         [--method tezaur|hb] -o CAM.axc [--report REPORT.json] [--report-dir DIR] [--compare [--folds N]]\n"
+    "         [--method tezaur|hb|rcc] [--centre image|search|U,V] [--linear-only]\n"
+    "         -o CAM.axc [--report REPORT.json] [--report-dir DIR] [--compare [--folds N]]\n"
     "  Linear initialisation (Tezaur et al. 4.1) and Levenberg-Marquardt (Ceres).\n"
-    "  --method      the linear start: tezaur (default) or hb (Tardif et al.'s homography-based\n"
-    "                calibration, docs/hb-calibration.md); dense correspondences (axcam decode)\n"
-    "                are read like corners\n"
+    "  --method      the linear start: tezaur (default), hb (Tardif et al.'s homography-based\n"
+    "                calibration, docs/hb-calibration.md) or rcc (their right-cone constraint,\n"
+    "                central, dense input only, docs/rcc-calibration.md); dense correspondences\n"
+    "                (axcam decode) are read like corners\n"
+    "  --centre image|search|U,V  distortion centre of the linear start: the image centre\n"
+    "                (default), searched (docs/distortion-centre.md) or given in px\n"
+    "  --linear-only the linear start is the result (no Levenberg-Marquardt)\n"
     "  --model       noncentral (default): even distortion + viewpoint shift;\n"
     "                central: even distortion; ocam: Scaramuzza/Matlab f0+f2r^2+f3r^3+f4r^4\n"
     "  --dist-order  number of even distortion terms f0, f2, ... (6)\n"
@@ -206,7 +211,14 @@ int cmd_calibrate(const Args& a)
     o.outlier_px = a.number("outliers", 0);
     o.progress = isatty(2);
     o.init = a.get("method", o.init);
-    if (o.init != "tezaur" && o.init != "hb") throw std::invalid_argument("--method: tezaur or hb");
+    if (o.init != "tezaur" && o.init != "hb" && o.init != "rcc")
+        throw std::invalid_argument("--method: tezaur, hb or rcc");
+    const std::string centre = a.get("centre", "image");
+    if (centre == "search")
+        o.search_centre = true;
+    else if (centre != "image" && std::sscanf(centre.c_str(), "%lf,%lf", &o.centre[0], &o.centre[1]) != 2)
+        throw std::invalid_argument("--centre: image, search or U,V (px)");
+    o.refine = !a.has("linear-only");
     const CalibrationResult r = calibrate(obs, o);
     write_camera(r.params, a.get("output"));
     for (const auto& w : r.warnings) std::fprintf(stderr, "calibrate: warning: %s\n", w.c_str());
@@ -227,7 +239,9 @@ int cmd_calibrate(const Args& a)
             params.push_back({{"name", r.parameter_names[i]},
                               {"value", r.parameter_values[i]},
                               {"stddev", i < r.parameter_stddev.size() ? r.parameter_stddev[i] : NAN}});
-        const json report = {{"model", o.model},   {"method", o.init},       {"rms_px", r.rms_px},     {"iterations", r.iterations},
+        const json report = {{"model", o.model},   {"method", o.init}, {"refined", o.refine},
+                             {"linear_centre", {r.linear_centre[0], r.linear_centre[1]}},
+                             {"centre_search_seconds", r.centre_search_seconds},       {"rms_px", r.rms_px},     {"iterations", r.iterations},
                              {"seconds", r.seconds}, {"views", views},       {"parameters", params},
                              {"warnings", r.warnings}};
         write_text_atomic(a.get("report"), report.dump(2) + "\n");

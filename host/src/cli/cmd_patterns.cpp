@@ -60,6 +60,8 @@ std::string screen_json(const PatternSequence& seq, double wm, double hm)
     return buf;
 }
 
+}  // namespace
+
 // observations.json plus the dense fields, spliced in after the opening brace
 // so that write_observations' layout is kept.
 void write_dense(const std::string& path, const Observations& obs, const std::string& screen)
@@ -71,8 +73,6 @@ void write_dense(const std::string& path, const Observations& obs, const std::st
     text.insert(brace + 1, "\n  \"dense\": true,\n  \"screen\": " + screen + ",");
     write_text_atomic(path, text);
 }
-
-}  // namespace
 
 int cmd_patterns(const Args& a)
 {

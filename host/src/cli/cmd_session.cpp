@@ -38,7 +38,11 @@ const char* const synth_help =
     "  --patterns WxH[:WMxHM[:P]]  with --render: also render a W x H px screen (WM x HM m,\n"
     "                      default the board's inner-corner area; narrowest stripes P px,\n"
     "                      default 2) showing the Gray-code sequence at each view's pose:\n"
-    "                      DIR/patterns/VIEW/pattern_NNN.png (docs/dense-correspondences.md)\n";
+    "                      DIR/patterns/VIEW/pattern_NNN.png (docs/dense-correspondences.md)\n"
+    "  --dense STEP[:SIGMA_MM]  also write DIR/dense.json: what axcam decode gives for a screen\n"
+    "                      over the board's inner-corner area at each view's pose, computed\n"
+    "                      instead of rendered: every STEP-th pixel, screen points with\n"
+    "                      Gaussian noise SIGMA_MM (0.02 mm)\n";
 
 int cmd_synth(const Args& a)
 {
@@ -75,6 +79,20 @@ int cmd_synth(const Args& a)
     for (const auto& v : r.observations.views) corners += v.corners.size();
     std::printf("synth: %zu views, %zu corners, %zu test points -> %s\n", r.observations.views.size(),
                 corners, r.truth.test_points.size(), dir.c_str());
+    if (a.has("dense")) {
+        double step = 0, sigma_mm = 0.02;
+        if (std::sscanf(a.get("dense").c_str(), "%lf:%lf", &step, &sigma_mm) < 1)
+            throw std::invalid_argument("--dense expects STEP[:SIGMA_MM], e.g. 4:0.02");
+        const Observations dense = synthesize_dense(r, o, step, sigma_mm * 1e-3);
+        char screen[160];
+        std::snprintf(screen, sizeof screen, "{\"width_m\": %.10g, \"height_m\": %.10g, \"computed_step_px\": %.10g}",
+                      (o.board_cols - 1) * o.square_m, (o.board_rows - 1) * o.square_m, step);
+        write_dense(dir + "/dense.json", dense, screen);
+        size_t n = 0;
+        for (const auto& v : dense.views) n += v.corners.size();
+        std::printf("synth: %zu dense correspondences (every %g px, noise %g mm) -> %s/dense.json\n", n, step,
+                    sigma_mm, dir.c_str());
+    }
     if (a.has("render")) {
         const std::string kind = a.get("render");
         if (kind != "charuco" && kind != "checkerboard")
