@@ -81,7 +81,13 @@ host-test: $(TEST_BINS)
 	@set -e; export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1; \
 	for t in $(TEST_BINS); do echo "== $$t"; $$t; done
 
+# The cross targets are not built with the sanitizers: SAN=1 leaves them to
+# the plain `make test` instead of running the same qemu programs twice.
+ifeq ($(SAN),1)
+test: host-test host-tool-test
+else
 test: host-test host-tool-test cross-test
+endif
 
 # ---- example (the README's first command) ---------------------------------
 example: $(STATIC_LIB)
@@ -127,7 +133,7 @@ help:
 	@echo "make example      build and run the runtime example (OCamCalib model)"
 	@echo "make demo         the host tool: simulate a 185 deg session, calibrate, evaluate"
 	@echo "make test         CMocka suite on the host, then on aarch64 and Cortex-M4F under qemu"
-	@echo "make test SAN=1   the same with the host build under ASan+UBSan"
+	@echo "make test SAN=1   the host tests with the host build under ASan+UBSan"
 	@echo "make cross        cross builds + size report + the firmware example on qemu; make cross-test runs the tests"
 	@echo "make bench        benchmarks against OpenCV"
 	@echo "make fuzz         libFuzzer on the parameter-file and map-file loaders (FUZZ_SECONDS=60 each)"

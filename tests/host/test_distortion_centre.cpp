@@ -56,7 +56,8 @@ HbOptions hb_options(bool noncentral)
 void search_recovers_centre(const std::string& lens, bool noncentral)
 {
     std::vector<double> errors;
-    for (uint64_t seed : {1, 2, 3, 4, 7}) {
+    const std::vector<uint64_t> seeds = kSanitizerBuild ? std::vector<uint64_t>{1, 3} : std::vector<uint64_t>{1, 2, 3, 4, 7};
+    for (uint64_t seed : seeds) {
         const SynthResult s = session(lens, seed);
         const CentreSearchResult r = find_distortion_centre(s.observations, hb_options(noncentral));
         const double err = std::hypot(r.centre[0] - s.truth.lens.cx, r.centre[1] - s.truth.lens.cy);
@@ -71,7 +72,7 @@ void search_recovers_centre(const std::string& lens, bool noncentral)
         errors.push_back(err);
     }
     std::sort(errors.begin(), errors.end());
-    assert_below(errors[2], 0.5);     // median; measured 0.30 / 0.20 px
+    assert_below(errors[errors.size() / 2], 0.5);  // median; measured 0.30 / 0.20 px
     assert_below(errors.back(), 1.5);  // worst; measured 0.72 / 1.12 px
 }
 

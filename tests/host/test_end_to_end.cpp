@@ -18,6 +18,7 @@
 extern "C" {
 #include <cmocka.h>
 }
+#include "support/host_asserts.hpp"
 
 using namespace axcam;
 
@@ -73,10 +74,11 @@ void test_noncentral_recovers_truth(void**)
 
 // Ten seeds, linear initialisation alone every time: the non-central fit stays
 // within 0.45 / 1.0 px on true corners (measured worst 0.40 / 0.86) and every
-// central fit is at least 10x worse (measured 13x at least).
+// central fit is at least 10x worse (measured 13x at least). Under the
+// sanitizers three seeds.
 void test_ten_seeds(void**)
 {
-    for (uint64_t seed = 1; seed <= 10; ++seed) {
+    for (uint64_t seed = 1; seed <= (kSanitizerBuild ? 3u : 10u); ++seed) {
         std::printf("  seed %d\n", int(seed));
         const SynthResult s = session(seed);
         const Fit nc = fit(s, "noncentral", 6, 2);

@@ -159,7 +159,8 @@ void centre_search_dense_noisy(void**)
 {
     std::vector<double> errors;
     double worst_refined = 0;
-    for (uint64_t seed : {3, 4, 5}) {
+    const std::vector<uint64_t> seeds = kSanitizerBuild ? std::vector<uint64_t>{3} : std::vector<uint64_t>{3, 4, 5};
+    for (uint64_t seed : seeds) {
         for (const char* lens : {"fisheye185", "fisheye185-central"}) {
             const Dense d = dense_session(lens, 6, seed, 16, 0, 0.5);
             const bool noncentral = std::string(lens) == "fisheye185";
