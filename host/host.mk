@@ -72,5 +72,11 @@ $(BUILD)/tests/support/%.o: tests/support/%.c $(wildcard tests/support/*.h)
 	@mkdir -p $(dir $@)
 	$(CC) $(TEST_CFLAGS) -c $< -o $@
 
-host-tool-test: $(AXCAM_BIN) $(EMUL_PRELOAD) $(HOST_TEST_BIN)
-	@set -e; for t in $(HOST_TEST_BIN); do echo "== $$t"; $$t; done
+# SAN_QUICK=1 (with SAN=1; CI uses it to stay within its time): leaves out the
+# statistical calibration tests, which repeat under the sanitizers the code
+# paths the other tests already run there, for many minutes.
+SAN_HEAVY_TESTS := test_end_to_end test_rcc test_distortion_centre test_images_to_calibration test_compare
+HOST_TEST_RUN := $(if $(filter 1,$(SAN_QUICK)),$(filter-out $(addprefix %/,$(SAN_HEAVY_TESTS)),$(HOST_TEST_BIN)),$(HOST_TEST_BIN))
+
+host-tool-test: $(AXCAM_BIN) $(EMUL_PRELOAD) $(HOST_TEST_RUN)
+	@set -e; for t in $(HOST_TEST_RUN); do echo "== $$t"; $$t; done

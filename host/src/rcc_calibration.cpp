@@ -67,11 +67,29 @@ bool fit_conic(const std::vector<Eigen::Vector2d>& pts, Row row, Eigen::Matrix<d
         const Eigen::Matrix<double, N, 1> r = row(p);
         M += r * r.transpose();
     }
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, N, N>> es(M);
-    const auto ev = es.eigenvalues();  // ascending
+    // One dynamic-size solver for both conic sizes: each fixed-size Eigen
+    // eigensolver costs seconds of compile time.
+    const Eigen::MatrixXd Md = M;
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Md);
+    const Eigen::VectorXd ev = es.eigenvalues();  // ascending
     if (!(ev(1) > 1e-10 * ev(N - 1))) return false;
     c = es.eigenvectors().col(0);
     return true;
+}
+
+// Eigen-decomposition of a symmetric 2 x 2 matrix in closed form: the
+// smaller eigenvalue and its unit eigenvector, and the larger eigenvalue.
+void symmetric_2x2(const Eigen::Matrix2d& S, double& small, Eigen::Vector2d& v_small, double& large)
+{
+    const double a = S(0, 0), b = S(0, 1), c = S(1, 1);
+    const double mid = 0.5 * (a + c), half = std::hypot(0.5 * (a - c), b);
+    small = mid - half;
+    large = mid + half;
+    // (b, small - a) and (small - c, b) are both eigenvectors; take the longer.
+    const Eigen::Vector2d u(b, small - a), w(small - c, b);
+    v_small = u.squaredNorm() >= w.squaredNorm() ? u : w;
+    const double n = v_small.norm();
+    v_small = n > 0 ? Eigen::Vector2d(v_small / n) : Eigen::Vector2d(1, 0);
 }
 
 // Is the point set close to a line (a cone near 90 deg, or a short arc)?
@@ -82,8 +100,10 @@ bool near_collinear(const std::vector<Eigen::Vector2d>& pts)
     mean /= (double)pts.size();
     Eigen::Matrix2d S = Eigen::Matrix2d::Zero();
     for (const auto& p : pts) S += (p - mean) * (p - mean).transpose();
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(S);
-    return !(es.eigenvalues()(0) > 1e-6 * es.eigenvalues()(1));
+    double small, large;
+    Eigen::Vector2d v;
+    symmetric_2x2(S, small, v, large);
+    return !(small > 1e-6 * large);
 }
 
 // A view's correspondences on its distortion circles, each moved exactly
@@ -337,8 +357,9 @@ std::string view_pose(const View& view, const ViewCircles& view_circles, const d
         const Eigen::Vector2d w(q(1), q(2) - q(0));
         Mphi += w * w.transpose() / q.head<3>().squaredNorm();
     }
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(Mphi);
-    const Eigen::Vector2d v = es.eigenvectors().col(0);
+    double small_ev, large_ev;
+    Eigen::Vector2d v;
+    symmetric_2x2(Mphi, small_ev, v, large_ev);
     struct Candidate {
         double phi = 0, y0 = 0, cost = 1e300;
         Eigen::Vector3d C, a;

@@ -14,12 +14,15 @@
 #include <string>
 #include <vector>
 
+#include "axcam.h"
+
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include "gray_code.hpp"
 #include "image_io.hpp"
 #include "json_io.hpp"
+#include "model_math.hpp"
 #include "render_chart.hpp"
 #include "render_screen.hpp"
 #include "synth.hpp"
@@ -407,6 +410,82 @@ void test_cli(void** state)
     fs::remove_all(dir);
 }
 
+// The whole chain through the command line: `axcam patterns` -> the
+// sequence shown on a screen at 4 poses and rendered through the 185 deg
+// non-central lens (quarter resolution, blur, noise, vignetting) ->
+// `axcam decode --append` per pose -> `axcam calibrate --method hb --centre
+// search`; the result against the truth: principal point, and the image radius
+// of directions up to 85 deg about the model's own centre.
+void test_cli_chain(void** state)
+{
+    (void)state;
+    if (!std::filesystem::exists(AXCAM_BIN) || run("patterns --help") != 0) {
+        std::printf("test_cli_chain: %s missing: skipped\n", AXCAM_BIN);
+        skip();
+        return;
+    }
+    namespace fs = std::filesystem;
+    const fs::path dir = fs::temp_directory_path() / ("axcam-gray-chain-" + std::to_string(getpid()));
+    fs::remove_all(dir);
+    const std::string d = dir.string();
+    std::string out;
+    assert_int_equal(run("patterns --screen 520x360 --min-period 8 -o " + d + "/pat", &out), 0);
+    const PatternSequence seq = parse_pattern_sequence(read_text_file(d + "/pat/patterns.json"), "patterns.json");
+
+    SynthOptions so;
+    so.views = 4;
+    so.heldout_views = 0;
+    so.test_points_per_depth = 1;
+    so.seed = 5;
+    const SynthResult session = synthesize(so);
+    const TruthLens lens = scaled(session.truth.lens, 0.25);
+    const ScreenSpec screen{520, 360, 0.52, 0.36};
+    const ScreenRenderer renderer(chart_camera(lens), screen);
+    ChartRenderOptions ro;
+    ro.supersampling = 3;
+    for (size_t j = 0; j < session.truth.poses.size(); ++j) {
+        const ScreenRenderer::Prepared at = renderer.prepare(session.truth.poses[j]);
+        const std::string views = d + "/cap/view" + std::to_string(j);
+        fs::create_directories(views);
+        std::string files;
+        for (size_t k = 0; k < seq.frames.size(); ++k) {
+            ro.seed = 1000 + 100 * j + k;
+            const Image shown = read_image(d + "/pat/" + seq.frames[k].file, true);
+            char name[32];
+            std::snprintf(name, sizeof name, "/%03zu.png", k);
+            write_png(views + name, renderer.render(at, shown, ro));
+            files += " " + views + name;
+        }
+        assert_int_equal(run("decode" + files + " --patterns " + d + "/pat --screen-size 0.52x0.36 --step 4 --name view" +
+                                 std::to_string(j) + (j ? " --append" : "") + " -o " + d + "/dense.json",
+                             &out),
+                         0);
+    }
+    assert_int_equal(run("calibrate " + d + "/dense.json --method hb --centre search -o " + d + "/cam.axc", &out), 0);
+    std::printf("%s", out.c_str());
+    axc_params p;
+    assert_int_equal(axc_params_read_file(&p, (d + "/cam.axc").c_str()), AXC_OK);
+    const double pp = std::hypot(p.centre[0] - lens.cx, p.centre[1] - lens.cy);
+    const Intrinsics<double> model = intrinsics_from_params(p);
+    const TruthModel truth(lens);
+    double worst = 0;
+    const double kPi = 3.14159265358979323846;
+    for (double deg = 5; deg <= 85; deg += 5)
+        for (double az = 0; az < 360; az += 90) {
+            const double t = deg * kPi / 180, a = az * kPi / 180;
+            const double dir[3] = {std::sin(t) * std::cos(a), std::sin(t) * std::sin(a), std::cos(t)};
+            double uv[2];
+            assert_true(project_direction(model, dir, uv));
+            const double r_model = std::hypot(uv[0] - p.centre[0], uv[1] - p.centre[1]);
+            worst = std::max(worst, std::fabs(r_model - truth.radius_px(t)));
+        }
+    std::printf("chain at quarter resolution: principal point %.3f px from the truth, image radius of directions "
+                "to 85 deg within %.3f px\n", pp, worst);
+    assert_below(pp, 0.5);
+    assert_below(worst, 0.5);
+    fs::remove_all(dir);
+}
+
 }  // namespace
 
 int main(void)
@@ -419,6 +498,7 @@ int main(void)
         cmocka_unit_test(test_fisheye_fullres),
         cmocka_unit_test(test_errors),
         cmocka_unit_test(test_cli),
+        cmocka_unit_test(test_cli_chain),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }
