@@ -530,6 +530,10 @@ void Calibrator::covariance(double final_cost)
         const double variance = 2.0 * final_cost / dof;
         for (int i = 0; i < n_; ++i)
             res_.parameter_stddev[i] = std::sqrt(std::max(0.0, C[(size_t)i * block_ + i] * variance));
+        res_.parameter_covariance.assign((size_t)n_ * n_, 0.0);
+        for (int i = 0; i < n_; ++i)
+            for (int k = 0; k < n_; ++k)
+                res_.parameter_covariance[(size_t)i * n_ + k] = C[(size_t)i * block_ + k] * variance;
     } else {
         res_.warnings.push_back("covariance of the intrinsics not computed: the problem is (nearly) singular");
     }
@@ -540,6 +544,7 @@ void Calibrator::covariance(double final_cost)
 void Calibrator::finish()
 {
     const size_t J = pose_.size();
+    res_.layout = layout_;
     res_.parameter_names = layout_.names();
     res_.parameter_values.assign(x_.begin(), x_.begin() + n_);
     res_.poses.assign(J, Pose());
@@ -573,6 +578,10 @@ void Calibrator::finish()
     // fitted polynomials are not trusted further out.
     res_.params = layout_.to_params(x_.data(), (uint32_t)obs_.image_width, (uint32_t)obs_.image_height,
                                     1.02 * rho_data);
+    if (!res_.parameter_covariance.empty())
+        res_.projection_uncertainty =
+            projection_uncertainty(layout_, std::vector<double>(x_.begin(), x_.begin() + n_), state_.rho_valid,
+                                   res_.parameter_covariance, obs_.image_width, obs_.image_height, rho_data);
     axc_model m;
     const int rc = axc_model_init(&m, &res_.params);
     if (rc != AXC_OK)

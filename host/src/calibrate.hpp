@@ -10,6 +10,7 @@
 
 #include "axcam.h"
 #include "session.hpp"
+#include "uncertainty.hpp"
 
 namespace axcam {
 
@@ -43,8 +44,15 @@ struct CalibrationResult {
     double rms_px = 0;                 // sqrt(mean over corners of |pixel error|^2)
     int iterations = 0;                // Levenberg-Marquardt iterations, all solves
     double seconds = 0;                // wall time of calibrate()
+    IntrinsicLayout layout;                    // what parameter_values are
     std::vector<std::string> parameter_names;  // free intrinsics, IntrinsicLayout::names()
     std::vector<double> parameter_values, parameter_stddev;  // stddev: NaN if unknown
+    // n x n row-major covariance of the free intrinsics (the poses marginalised
+    // out), in the units of parameter_values; empty if it could not be computed.
+    std::vector<double> parameter_covariance;
+    // That covariance propagated to pixels at 0.3 m, 1 m and infinity over the
+    // data's part of the image (uncertainty.hpp); empty without a covariance.
+    std::vector<DepthUncertainty> projection_uncertainty;
     std::vector<std::string> warnings;
     double linear_centre[2] = {0, 0};  // the distortion centre the linear start used, px
     double centre_search_seconds = 0;  // search_centre: time of the search

@@ -183,6 +183,13 @@ bool initial_pose(const axc_params& camera, const std::vector<Corner>& corners, 
     return std::isfinite(R.sum()) && std::isfinite(H.col(2).sum());
 }
 
+json projection_uncertainty_json(const std::vector<DepthUncertainty>& u)
+{
+    json j = json::object();
+    for (const DepthUncertainty& d : u) j[d.depth] = {{"rms_px", d.rms_px}, {"max_px", d.max_px}, {"points", d.points}};
+    return j;
+}
+
 ReportResult write_report(const ReportInput& in, const std::string& dir)
 {
     if (!in.camera || !in.observations) throw std::invalid_argument("write_report: camera and observations are required");
@@ -707,7 +714,9 @@ ReportResult write_report(const ReportInput& in, const std::string& dir)
                      {"rings", rings_json},
                      {"outer_sectors", sectors_json}};
     if (in.result) {
-        j["calibration"] = {{"rms_px", in.result->rms_px}, {"iterations", in.result->iterations},
+        j["calibration"] = {{"rms_px", in.result->rms_px},
+                            {"iterations", in.result->iterations},
+                            {"projection_uncertainty", projection_uncertainty_json(in.result->projection_uncertainty)},
                             {"warnings", in.result->warnings}};
         j["parameters"] = params;
     }
@@ -742,6 +751,9 @@ ReportResult write_report(const ReportInput& in, const std::string& dir)
         line("  " + fmt("%3.0f", 15.0 * r) + "-" + fmt("%.0f", std::min(15.0 * (r + 1), theta_valid * kDeg)) +
              " deg: " + std::to_string(ring_corners[r]) + " corners, " +
              fmt("%.0f", ring_cells[r] ? 100.0 * ring_covered[r] / ring_cells[r] : 0.0) + " % of the area covered");
+    if (in.result && !in.result->projection_uncertainty.empty())
+        line("projection uncertainty (1 sigma, from the corners' noise): " +
+             format_uncertainty(in.result->projection_uncertainty));
     if (in.result)
         for (const auto& w : in.result->warnings) line("calibration warning: " + w);
     if (flags.empty()) line("flags: none");

@@ -60,6 +60,10 @@ struct ReportResult {
 // written.
 ReportResult write_report(const ReportInput& input, const std::string& dir);
 
+// {"0.3": {"rms_px", "max_px", "points"}, "1": ..., "inf": ...}: the calibration's
+// projection uncertainty as report.json files carry it.
+nlohmann::json projection_uncertainty_json(const std::vector<DepthUncertainty>& u);
+
 // The linear start of the re-fit: the chart-to-camera pose whose homography
 // best maps the chart corners onto the back-projected ray directions of their
 // pixels (direct linear transform on d x (H p) = 0, central approximation:

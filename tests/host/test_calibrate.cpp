@@ -15,6 +15,7 @@
 #include "linear_init.hpp"
 #include "model_math.hpp"
 #include "support/fixtures.h"
+#include "uncertainty.hpp"
 
 // CMocka last: its fail() macro would break <ios>.
 #include <cstdarg>
@@ -227,6 +228,69 @@ void test_noisy_data(void**)
     check_below("held-out rms error (px)", r.rms_px, 0.3);
 }
 
+// Projection uncertainty (uncertainty.hpp) of the noisy fit: the Jacobian
+// against central differences of project_point; the axis direction projects
+// to the centre, so its sigma is exactly hypot(stddev c1, stddev c2); the grid
+// summary; and what cannot be computed is NaN or empty, not a crash. The
+// agreement with the true error is tested in test_end_to_end.
+void test_projection_uncertainty(void**)
+{
+    const axc_params p = truth();
+    const Observations obs = synthesize(p, 20, 0.3, 2);
+    const CalibrationResult fit = calibrate(obs, CalibrationOptions());
+    const std::vector<double>& x = fit.parameter_values;
+    const size_t n = x.size();
+    assert_int_equal(fit.parameter_covariance.size(), n * n);
+    const double rho_valid = intrinsics_from_params(fit.params).rho_valid;
+    const double points[][3] = {{0.1, -0.05, 0.3}, {0.28, 0.05, 0.02}, {-0.6, 0.3, 0.08}};
+    for (const auto& P : points) {
+        for (bool direction : {false, true}) {
+            std::vector<double> J;
+            assert_true(projection_jacobian(fit.layout, x, rho_valid, P, direction, J));
+            assert_int_equal(J.size(), 2 * n);
+            for (size_t k = 0; k < n; ++k) {
+                const double h = 1e-4 * std::fmax(std::fabs(x[k]), 1e-6);
+                std::vector<double> xp = x, xm = x;
+                xp[k] += h;
+                xm[k] -= h;
+                double a[2], b[2];
+                assert_true(project_point(fit.layout.unpack(xp.data(), rho_valid), P, a, !direction));
+                assert_true(project_point(fit.layout.unpack(xm.data(), rho_valid), P, b, !direction));
+                for (int c = 0; c < 2; ++c) {
+                    const double numeric = (a[c] - b[c]) / (2 * h), exact = J[c * n + k];
+                    if (!(std::fabs(numeric - exact) <= 1e-5 * std::fmax(1.0, std::fabs(exact))))
+                        fail_msg("d pixel %d / d %s: %.9g vs %.9g", c, fit.parameter_names[k].c_str(), exact, numeric);
+                }
+            }
+        }
+    }
+    const double axis[3] = {0, 0, 1};
+    const double sigma = projection_sigma(fit.layout, x, rho_valid, fit.parameter_covariance, axis, true);
+    assert_true(std::fabs(sigma - std::hypot(fit.parameter_stddev[0], fit.parameter_stddev[1])) < 1e-9 * sigma);
+
+    assert_int_equal(fit.projection_uncertainty.size(), 3);
+    const char* depths[] = {"0.3", "1", "inf"};
+    for (int d = 0; d < 3; ++d) {
+        const DepthUncertainty& u = fit.projection_uncertainty[d];
+        std::printf("  projection uncertainty at %s: rms %.3f px, max %.3f px, %d points\n", depths[d], u.rms_px,
+                    u.max_px, u.points);
+        assert_string_equal(u.depth.c_str(), depths[d]);
+        assert_true(u.points > 500);
+        assert_true(u.rms_px > 0.01 && u.rms_px < 1 && u.max_px >= u.rms_px);
+    }
+    assert_true(format_uncertainty(fit.projection_uncertainty).find("infinity") != std::string::npos);
+
+    const double behind[3] = {0, 0, -1};  // 180 deg off the axis of a 185 deg lens
+    assert_true(std::isnan(projection_sigma(fit.layout, x, rho_valid, fit.parameter_covariance, behind, true)));
+    const double nan_point[3] = {NAN, 0, 1};
+    assert_true(std::isnan(projection_sigma(fit.layout, x, rho_valid, fit.parameter_covariance, nan_point)));
+    const std::vector<double> wrong(n * n - 1, 0.0);
+    assert_true(std::isnan(projection_sigma(fit.layout, x, rho_valid, wrong, axis, true)));
+    assert_true(projection_uncertainty(fit.layout, x, rho_valid, {}, 2448, 2048, 900).empty());
+    std::vector<double> J;
+    assert_false(projection_jacobian(fit.layout, std::vector<double>(30, 1.0), rho_valid, axis, true, J));
+}
+
 // The linear initialisation on exact data. Exact (to rounding) when the
 // sensor is what the initialisation assumes, a translation to the image
 // centre; with the fixture's sensor (centre 5.8 px off, stretch, tilt) every
@@ -366,6 +430,7 @@ int main()
         cmocka_unit_test(test_exact_data_and_a_degenerate_view),
         cmocka_unit_test(test_linear_init),
         cmocka_unit_test(test_noisy_data),
+        cmocka_unit_test(test_projection_uncertainty),
         cmocka_unit_test(test_spatial_cost),
         cmocka_unit_test(test_outliers_and_other_models),
         cmocka_unit_test(test_unusable_input),

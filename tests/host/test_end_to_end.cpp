@@ -1,14 +1,21 @@
 // test_end_to_end.cpp — synth -> calibrate -> eval on the 185-degree lens with
 // a 10 mm viewpoint shift (ground truth outside the fitted family): the
 // non-central model recovers the truth; central models show their bias.
+#include <algorithm>
 #include <cmath>
+#include <random>
 #include <cstdio>
 #include <string>
 #include <vector>
 
+#include <Eigen/Dense>
+
 #include "calibrate.hpp"
 #include "eval.hpp"
+#include "model_math.hpp"
 #include "synth.hpp"
+#include "truth_lens.hpp"
+#include "uncertainty.hpp"
 
 // CMocka last: its macros (fail, ...) clash with the C++ library.
 #include <cstdarg>
@@ -138,6 +145,99 @@ void test_shift_terms_harmless_on_central_lens(void**)
     assert_true(std::fabs(nc.result.params.viewpoint_shift.value[2]) < 2e-3);  // metres at t = 1
 }
 
+// The covariance's projection uncertainty against the truth: over the seeds,
+// the RMS error of the held-out points (0.3 m, 1 m, infinity, true camera
+// frame) and of the true corners at their true poses is what
+// projection_sigma predicts for the same points (measured ratios 0.83-1.03).
+// The 7 + 2 affine fit, whose model error is small (noise-free 0.012 px on
+// true corners), so the error is the corners' noise carried through.
+//
+// Then, per seed, what that noise alone allows: intrinsics drawn from their
+// covariance, linearised (J dtheta), scored on the accuracy bar (true corners
+// mean <= 0.2 and max <= 0.5 px, directions within 85 deg <= 0.3 px). Printed,
+// not asserted: the chance that an estimator at this covariance passes.
+void test_uncertainty_predicts_error(void**)
+{
+    const char* names[] = {"0.3 m", "1 m", "infinity", "true corners"};
+    double err2[4] = {0, 0, 0, 0}, sigma2[4] = {0, 0, 0, 0};
+    int count[4] = {0, 0, 0, 0};
+    double pass_all = 1;
+    for (uint64_t seed = 1; seed <= (kSanitizerBuild ? 2u : 10u); ++seed) {
+        const SynthResult s = session(seed);
+        const Fit f = fit(s, "noncentral", 7, 2, "affine");
+        const CalibrationResult& r = f.result;
+        const size_t n = r.parameter_values.size();
+        assert_int_equal(r.parameter_covariance.size(), n * n);
+        const Intrinsics<double> m = intrinsics_from_params(r.params);
+        std::vector<std::vector<double>> corner_J, direction_J;
+        auto add = [&](int k, const double P[3], bool direction, double u, double v) {
+            double uv[2];
+            assert_true(project_point(m, P, uv, !direction));
+            const double sigma =
+                projection_sigma(r.layout, r.parameter_values, m.rho_valid, r.parameter_covariance, P, direction);
+            assert_true(std::isfinite(sigma) && sigma > 0);
+            err2[k] += std::pow(uv[0] - u, 2) + std::pow(uv[1] - v, 2);
+            sigma2[k] += sigma * sigma;
+            ++count[k];
+            std::vector<double> J;
+            assert_true(projection_jacobian(r.layout, r.parameter_values, m.rho_valid, P, direction, J));
+            if (k == 3) corner_J.push_back(J);
+            if (k == 2 && std::atan2(std::hypot(P[0], P[1]), P[2]) <= 85 * M_PI / 180) direction_J.push_back(J);
+        };
+        for (const TestPoint& t : s.truth.test_points) {
+            const int k = t.at_infinity ? 2 : std::fabs(t.depth_m - 0.3) < 1e-9 ? 0 : std::fabs(t.depth_m - 1) < 1e-9 ? 1 : -1;
+            const double P[3] = {t.X, t.Y, t.Z};
+            if (k >= 0) add(k, P, t.at_infinity, t.u, t.v);
+        }
+        const TruthModel truth(s.truth.lens);
+        for (size_t j = 0; j < s.observations.views.size(); ++j) {
+            const Pose& p = s.truth.poses[j];
+            for (const Corner& c : s.observations.views[j].corners) {
+                double P[3], uv[2];
+                for (int i = 0; i < 3; ++i) P[i] = p.R[3 * i] * c.X + p.R[3 * i + 1] * c.Y + p.t[i];
+                if (truth.project(P, false, uv)) add(3, P, false, uv[0], uv[1]);
+            }
+        }
+        // dtheta = L z, L L^T = C (C is positive definite here: it was inverted).
+        const Eigen::Map<const Eigen::MatrixXd> C(r.parameter_covariance.data(), (Eigen::Index)n, (Eigen::Index)n);
+        const Eigen::LLT<Eigen::MatrixXd> llt(C);
+        assert_true(llt.info() == Eigen::Success);
+        const Eigen::MatrixXd L = llt.matrixL();
+        std::mt19937_64 rng(seed);
+        std::normal_distribution<double> normal;
+        const int draws = 400;
+        int fails = 0;
+        auto shift = [&](const std::vector<double>& J, const Eigen::VectorXd& d) {
+            double du = 0, dv = 0;
+            for (size_t i = 0; i < n; ++i) du += J[i] * d[(Eigen::Index)i], dv += J[n + i] * d[(Eigen::Index)i];
+            return std::hypot(du, dv);
+        };
+        for (int t = 0; t < draws; ++t) {
+            Eigen::VectorXd z((Eigen::Index)n);
+            for (Eigen::Index i = 0; i < (Eigen::Index)n; ++i) z[i] = normal(rng);
+            const Eigen::VectorXd d = L * z;
+            double sum = 0, worst = 0, worst_direction = 0;
+            for (const auto& J : corner_J) {
+                const double e = shift(J, d);
+                sum += e;
+                worst = std::max(worst, e);
+            }
+            for (const auto& J : direction_J) worst_direction = std::max(worst_direction, shift(J, d));
+            fails += sum / (double)corner_J.size() > 0.2 || worst > 0.5 || worst_direction > 0.3;
+        }
+        std::printf("  seed %2d: the corners' noise alone fails the bar in %4.1f %% of draws\n", int(seed),
+                    100.0 * fails / draws);
+        pass_all *= 1 - (double)fails / draws;
+    }
+    std::printf("  chance that all of these seeds pass: %.3f\n", pass_all);
+    for (int k = 0; k < 4; ++k) {
+        const double ratio = std::sqrt(err2[k] / sigma2[k]);
+        std::printf("  %-12s actual / predicted RMS error: %.3f / %.3f px = %.2f\n", names[k],
+                    std::sqrt(err2[k] / count[k]), std::sqrt(sigma2[k] / count[k]), ratio);
+        assert_true(ratio > 0.7 && ratio < 1.4);
+    }
+}
+
 }  // namespace
 
 int main()
@@ -148,6 +248,7 @@ int main()
         cmocka_unit_test(test_central_models_show_their_bias),
         cmocka_unit_test(test_heldout_views),
         cmocka_unit_test(test_shift_terms_harmless_on_central_lens),
+        cmocka_unit_test(test_uncertainty_predicts_error),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

@@ -28,7 +28,9 @@ const char* const calibrate_help =
     "         [--cost reprojection|spatial] [--loss none|huber:S|cauchy:S] [--outliers PX]\n"
     "         [--method tezaur|hb|rcc] [--centre image|search|U,V] [--linear-only]\n"
     "         -o CAM.axc [--report REPORT.json] [--report-dir DIR] [--compare [--folds N]]\n"
-    "  Linear initialisation (Tezaur et al. 4.1) and Levenberg-Marquardt (Ceres).\n"
+    "  Linear initialisation (Tezaur et al. 4.1) and Levenberg-Marquardt (Ceres). Prints the\n"
+    "  RMS and the projection uncertainty: the pixel error (1 sigma) that the corners' noise\n"
+    "  leaves in projecting points at 0.3 m, 1 m and infinity (docs/calibration.md)\n"
     "  --method      the linear start: tezaur (default), hb (Tardif et al.'s homography-based\n"
     "                calibration, docs/hb-calibration.md) or rcc (their right-cone constraint,\n"
     "                central, dense input only, docs/rcc-calibration.md); dense correspondences\n"
@@ -224,6 +226,9 @@ int cmd_calibrate(const Args& a)
     for (const auto& w : r.warnings) std::fprintf(stderr, "calibrate: warning: %s\n", w.c_str());
     std::printf("calibrate: %s, RMS %.4f px, %d iterations, %.2f s -> %s\n", o.model.c_str(), r.rms_px,
                 r.iterations, r.seconds, a.get("output").c_str());
+    if (!r.projection_uncertainty.empty())
+        std::printf("calibrate: projection uncertainty (1 sigma, from the corners' noise): %s\n",
+                    format_uncertainty(r.projection_uncertainty).c_str());
     if (a.has("report")) {
         json views = json::array();
         for (size_t j = 0; j < obs.views.size(); ++j) {
@@ -243,7 +248,7 @@ int cmd_calibrate(const Args& a)
                              {"linear_centre", {r.linear_centre[0], r.linear_centre[1]}},
                              {"centre_search_seconds", r.centre_search_seconds},       {"rms_px", r.rms_px},     {"iterations", r.iterations},
                              {"seconds", r.seconds}, {"views", views},       {"parameters", params},
-                             {"warnings", r.warnings}};
+                             {"projection_uncertainty", projection_uncertainty_json(r.projection_uncertainty)}, {"warnings", r.warnings}};
         write_text_atomic(a.get("report"), report.dump(2) + "\n");
     }
     if (a.has("report-dir")) {
