@@ -362,7 +362,7 @@ std::string view_pose(const View& view, const ViewCircles& view_circles, const d
     symmetric_2x2(Mphi, small_ev, v, large_ev);
     struct Candidate {
         double phi = 0, y0 = 0, cost = 1e300;
-        Eigen::Vector3d C, a;
+        Eigen::Vector3d C = Eigen::Vector3d::Zero(), a = Eigen::Vector3d::Zero();
         int ellipses = 0, hyperbolas = 0;
     };
     std::string why = "its conics share no symmetry axis";
