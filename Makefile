@@ -13,8 +13,9 @@ SAN     ?= 0
 CC      ?= cc
 CXX     ?= c++
 AR      ?= ar
-SONAME_MAJOR := 0
-VERSION := 0.1.0
+# The version is said once, in include/axcam.h (AXC_VERSION_MAJOR/MINOR/PATCH).
+VERSION := $(shell sed -n -E 's/^\#define AXC_VERSION_(MAJOR|MINOR|PATCH) +([0-9]+).*/\2/p' include/axcam.h | paste -sd.)
+SONAME_MAJOR := $(firstword $(subst ., ,$(VERSION)))
 
 WARN    := -Wall -Wextra -Wshadow -Wdouble-promotion -Wconversion -Wno-sign-conversion \
            -Wstrict-prototypes -Wmissing-prototypes
@@ -23,10 +24,10 @@ OPT     ?= -O2
 BASE_CFLAGS := $(CSTD) $(WARN) $(OPT) -fno-math-errno -Iinclude
 
 ifeq ($(SAN),1)
-  BUILD   := build/san
+  BUILD   ?= build/san
   SANFLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g
 else
-  BUILD   := build/host
+  BUILD   ?= build/host
   SANFLAGS :=
 endif
 ALL_CFLAGS := $(BASE_CFLAGS) $(SANFLAGS) $(CFLAGS)
@@ -44,13 +45,16 @@ SHARED_LIB := $(BUILD)/libaxcam.so.$(VERSION)
 all: lib
 lib: $(STATIC_LIB) $(BUILD)/libaxcam.so
 
-$(BUILD)/%.o: %.c include/axcam.h include/axcam_map.h $(wildcard src/*.h)
+# -MMD -MP: header dependencies generated as each object compiles.
+$(BUILD)/%.o: %.c
 	@mkdir -p $(dir $@)
-	$(CC) $(ALL_CFLAGS) -c $< -o $@
+	$(CC) $(ALL_CFLAGS) -MMD -MP -c $< -o $@
 
-$(BUILD)/pic/%.o: %.c include/axcam.h include/axcam_map.h $(wildcard src/*.h)
+$(BUILD)/pic/%.o: %.c
 	@mkdir -p $(dir $@)
-	$(CC) $(ALL_CFLAGS) -fPIC -fvisibility=hidden -c $< -o $@
+	$(CC) $(ALL_CFLAGS) -MMD -MP -fPIC -fvisibility=hidden -c $< -o $@
+
+-include $(LIB_OBJ:.o=.d) $(LIB_PIC:.o=.d)
 
 $(STATIC_LIB): $(LIB_OBJ)
 	@rm -f $@

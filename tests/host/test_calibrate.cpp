@@ -11,11 +11,11 @@
 #include <string>
 #include <vector>
 
-#include "calibrate.hpp"
-#include "linear_init.hpp"
-#include "model_math.hpp"
+#include "calib/calibrate.hpp"
+#include "calib/linear_init.hpp"
+#include "core/model_math.hpp"
 #include "support/fixtures.h"
-#include "uncertainty.hpp"
+#include "calib/uncertainty.hpp"
 
 // CMocka last: its fail() macro would break <ios>.
 #include <cstdarg>

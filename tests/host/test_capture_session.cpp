@@ -28,13 +28,13 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "board.hpp"
+#include "vision/board.hpp"
 #include "capture/capture_session.hpp"
 #include "capture/session_store.hpp"
 #include "emul/fake_rig.hpp"
-#include "json_io.hpp"
-#include "render_chart.hpp"
-#include "synth.hpp"
+#include "io/json_io.hpp"
+#include "sim/render_chart.hpp"
+#include "sim/synth.hpp"
 
 // CMocka last: its macros (fail, ...) clash with the C++ library.
 #include <cstdarg>

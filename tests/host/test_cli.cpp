@@ -16,8 +16,8 @@
 
 #include "axcam.h"
 #include "axcam_map.h"
-#include "image_io.hpp"
-#include "model_math.hpp"
+#include "io/image_io.hpp"
+#include "core/model_math.hpp"
 #include "support/ocamcalib_reference.h"
 
 // CMocka last: its macros (fail, ...) clash with the C++ library.

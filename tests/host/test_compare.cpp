@@ -11,11 +11,11 @@
 #include <filesystem>
 
 #include "axcam.h"
-#include "board.hpp"
-#include "compare.hpp"
-#include "detect.hpp"
-#include "json_io.hpp"
-#include "synth.hpp"
+#include "vision/board.hpp"
+#include "calib/compare.hpp"
+#include "vision/detect.hpp"
+#include "io/json_io.hpp"
+#include "sim/synth.hpp"
 
 // CMocka last: its macros (fail, ...) clash with the C++ library.
 #include <cstdarg>

@@ -12,14 +12,14 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "board.hpp"
+#include "vision/board.hpp"
 #include "capture/coverage.hpp"
 #include "capture/sharpness.hpp"
-#include "detect.hpp"
-#include "image_io.hpp"
-#include "render_chart.hpp"
-#include "synth.hpp"
-#include "truth_lens.hpp"
+#include "vision/detect.hpp"
+#include "io/image_io.hpp"
+#include "sim/render_chart.hpp"
+#include "sim/synth.hpp"
+#include "sim/truth_lens.hpp"
 
 // CMocka last: its macros (fail, ...) clash with the C++ library.
 #include <cstdarg>

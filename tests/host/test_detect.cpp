@@ -19,11 +19,11 @@
 #include <opencv2/imgproc.hpp>
 
 #include "axcam.h"
-#include "board.hpp"
-#include "calibrate.hpp"
-#include "detect.hpp"
-#include "model_math.hpp"
-#include "pose_fit.hpp"
+#include "vision/board.hpp"
+#include "calib/calibrate.hpp"
+#include "vision/detect.hpp"
+#include "core/model_math.hpp"
+#include "core/pose_fit.hpp"
 
 // CMocka last: its macros (fail, ...) clash with the C++ library.
 #include <cstdarg>

@@ -13,9 +13,9 @@
 #include <stdexcept>
 #include <string>
 
-#include "distortion_centre.hpp"
-#include "hb_calibration.hpp"
-#include "synth.hpp"
+#include "calib/distortion_centre.hpp"
+#include "calib/hb_calibration.hpp"
+#include "sim/synth.hpp"
 
 // CMocka last: its fail() macro would break <ios>.
 #include <cstdarg>

@@ -10,12 +10,12 @@
 
 #include <Eigen/Dense>
 
-#include "calibrate.hpp"
-#include "eval.hpp"
-#include "model_math.hpp"
-#include "synth.hpp"
-#include "truth_lens.hpp"
-#include "uncertainty.hpp"
+#include "calib/calibrate.hpp"
+#include "report/eval.hpp"
+#include "core/model_math.hpp"
+#include "sim/synth.hpp"
+#include "sim/truth_lens.hpp"
+#include "calib/uncertainty.hpp"
 
 // CMocka last: its macros (fail, ...) clash with the C++ library.
 #include <cstdarg>

@@ -19,14 +19,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "gray_code.hpp"
-#include "image_io.hpp"
-#include "json_io.hpp"
-#include "model_math.hpp"
-#include "render_chart.hpp"
-#include "render_screen.hpp"
-#include "synth.hpp"
-#include "truth_lens.hpp"
+#include "vision/gray_code.hpp"
+#include "io/image_io.hpp"
+#include "io/json_io.hpp"
+#include "core/model_math.hpp"
+#include "sim/render_chart.hpp"
+#include "sim/render_screen.hpp"
+#include "sim/synth.hpp"
+#include "sim/truth_lens.hpp"
 
 // CMocka last: it defines macros (fail, ...) that clash with the C++ library.
 #include <cstdarg>

@@ -13,11 +13,11 @@
 #include <string>
 #include <vector>
 
-#include "calibrate.hpp"
-#include "eval.hpp"
-#include "hb_calibration.hpp"
-#include "synth.hpp"
-#include "truth_lens.hpp"
+#include "calib/calibrate.hpp"
+#include "report/eval.hpp"
+#include "calib/hb_calibration.hpp"
+#include "sim/synth.hpp"
+#include "sim/truth_lens.hpp"
 
 // CMocka last: its fail() macro would break <ios>.
 #include <cstdarg>

@@ -13,12 +13,12 @@
 #include <string>
 #include <utility>
 
-#include "board.hpp"
-#include "calibrate.hpp"
-#include "detect.hpp"
-#include "eval.hpp"
-#include "render_chart.hpp"
-#include "synth.hpp"
+#include "vision/board.hpp"
+#include "calib/calibrate.hpp"
+#include "vision/detect.hpp"
+#include "report/eval.hpp"
+#include "sim/render_chart.hpp"
+#include "sim/synth.hpp"
 
 // CMocka last: its macros (fail, ...) clash with the C++ library.
 #include <cstdarg>

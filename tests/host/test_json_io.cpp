@@ -20,8 +20,8 @@ extern "C" {
 #include <cmocka.h>
 }
 
-#include "json_io.hpp"
-#include "synth.hpp"
+#include "io/json_io.hpp"
+#include "sim/synth.hpp"
 
 using namespace axcam;
 namespace fs = std::filesystem;

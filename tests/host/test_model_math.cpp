@@ -1,4 +1,4 @@
-// The templated model (host/src/model_math.hpp) against the double reference
+// The templated model (host/src/core/model_math.hpp) against the double reference
 // (tests/support/reference.c) and the float runtime on the polynomial fixture
 // cameras; Jet derivatives against central finite differences; the
 // optimiser's parameter layout round trip.
@@ -7,7 +7,7 @@
 #include <type_traits>
 #include <vector>
 
-#include "model_math.hpp"
+#include "core/model_math.hpp"
 #include "support/fixtures.h"
 #include "support/reference.h"
 

@@ -12,14 +12,14 @@
 #include <string>
 #include <vector>
 
-#include "calibrate.hpp"
-#include "distortion_centre.hpp"
-#include "eval.hpp"
-#include "model_math.hpp"
-#include "pose_fit.hpp"
-#include "rcc_calibration.hpp"
-#include "synth.hpp"
-#include "truth_lens.hpp"
+#include "calib/calibrate.hpp"
+#include "calib/distortion_centre.hpp"
+#include "report/eval.hpp"
+#include "core/model_math.hpp"
+#include "core/pose_fit.hpp"
+#include "calib/rcc_calibration.hpp"
+#include "sim/synth.hpp"
+#include "sim/truth_lens.hpp"
 
 // CMocka last: its fail() macro would break <ios>.
 #include <cstdarg>

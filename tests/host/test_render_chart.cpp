@@ -18,11 +18,11 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "board.hpp"
-#include "image_io.hpp"
-#include "render_chart.hpp"
-#include "synth.hpp"
-#include "truth_lens.hpp"
+#include "vision/board.hpp"
+#include "io/image_io.hpp"
+#include "sim/render_chart.hpp"
+#include "sim/synth.hpp"
+#include "sim/truth_lens.hpp"
 
 // CMocka last: it defines macros (fail, ...) that clash with the C++ library.
 #include <cstdarg>

@@ -14,9 +14,9 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "calibrate.hpp"
-#include "report.hpp"
-#include "synth.hpp"
+#include "calib/calibrate.hpp"
+#include "report/report.hpp"
+#include "sim/synth.hpp"
 
 // CMocka last: its macros (fail, ...) clash with the C++ library.
 #include <cstdarg>

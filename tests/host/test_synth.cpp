@@ -16,8 +16,8 @@ extern "C" {
 }
 #include "support/host_asserts.hpp"
 
-#include "synth.hpp"
-#include "truth_lens.hpp"
+#include "sim/synth.hpp"
+#include "sim/truth_lens.hpp"
 
 using namespace axcam;
 

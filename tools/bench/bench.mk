@@ -99,7 +99,7 @@ $(BENCH_DIR)/axcam_bench_%: $(BENCH_DIR)/bench_%.o $(BENCH_DIR)/fixtures.o $(STA
 $(BENCH_DIR)/bench_calibrate.o: $(BENCH_CAL_SRC) $(HOST_HEADERS)
 	@mkdir -p $(dir $@)
 	@pkg-config --exists $(BENCH_PKG) || { echo "bench: pkg-config cannot find $(BENCH_PKG) (apt-get install libopencv-dev)" >&2; exit 1; }
-	$(CXX) $(BENCH_CXXFLAGS) $(SANFLAGS) -Iinclude -Ihost/src -I/usr/include/eigen3 $(BENCH_CV_CFLAGS) -c $< -o $@
+	$(CXX) $(BENCH_CXXFLAGS) $(SANFLAGS) $(HOST_INCLUDES) -c $< -o $@
 
 $(BENCH_CAL_BIN): $(BENCH_DIR)/bench_calibrate.o $(HOST_OBJ) $(STATIC_LIB)
 	$(CXX) $(SANFLAGS) -o $@ $(BENCH_DIR)/bench_calibrate.o $(HOST_OBJ) $(STATIC_LIB) \
@@ -112,7 +112,7 @@ $(BENCH_CAL_BIN): $(BENCH_DIR)/bench_calibrate.o $(HOST_OBJ) $(STATIC_LIB)
 $(BENCH_DIR)/bench_detect.o: $(BENCH_DET_SRC) $(HOST_HEADERS)
 	@mkdir -p $(dir $@)
 	@pkg-config --exists $(BENCH_PKG) || { echo "bench: pkg-config cannot find $(BENCH_PKG) (apt-get install libopencv-dev)" >&2; exit 1; }
-	$(CXX) $(BENCH_CXXFLAGS) $(SANFLAGS) -Iinclude -Ihost/src -I/usr/include/eigen3 $(BENCH_CV_CFLAGS) -c $< -o $@
+	$(CXX) $(BENCH_CXXFLAGS) $(SANFLAGS) $(HOST_INCLUDES) -c $< -o $@
 
 $(BENCH_DET_BIN): $(BENCH_DIR)/bench_detect.o $(HOST_OBJ) $(STATIC_LIB)
 	$(CXX) $(SANFLAGS) -o $@ $(BENCH_DIR)/bench_detect.o $(HOST_OBJ) $(STATIC_LIB) \
@@ -130,7 +130,7 @@ bench-capture: $(BENCH_CAP_BIN) $(EMUL_PRELOAD)
 
 $(BENCH_DIR)/bench_capture.o: $(BENCH_CAP_SRC) $(HOST_HEADERS)
 	@mkdir -p $(dir $@)
-	$(CXX) $(BENCH_CXXFLAGS) $(SANFLAGS) -Iinclude -Ihost/src -I/usr/include/eigen3 $(BENCH_CV_CFLAGS) \
+	$(CXX) $(BENCH_CXXFLAGS) $(SANFLAGS) $(HOST_INCLUDES) \
 	    -DAXCAM_FAKE_RIG_LIB='"$(CURDIR)/$(EMUL_PRELOAD)"' -c $< -o $@
 
 $(BENCH_CAP_BIN): $(BENCH_DIR)/bench_capture.o $(HOST_OBJ) $(STATIC_LIB)

@@ -44,11 +44,11 @@
 #include <vector>
 
 #include "axcam.h"
-#include "calibrate.hpp"
-#include "eval.hpp"
-#include "session.hpp"
-#include "synth.hpp"
-#include "truth_lens.hpp"
+#include "calib/calibrate.hpp"
+#include "report/eval.hpp"
+#include "core/session.hpp"
+#include "sim/synth.hpp"
+#include "sim/truth_lens.hpp"
 
 namespace {
 

@@ -22,12 +22,12 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "board.hpp"
+#include "vision/board.hpp"
 #include "capture/frame_convert.hpp"
 #include "capture/v4l2_camera.hpp"
-#include "detect.hpp"
-#include "render_chart.hpp"
-#include "synth.hpp"
+#include "vision/detect.hpp"
+#include "sim/render_chart.hpp"
+#include "sim/synth.hpp"
 
 namespace fs = std::filesystem;
 

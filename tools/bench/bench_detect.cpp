@@ -25,11 +25,11 @@
 #include <exception>
 #include <vector>
 
-#include "board.hpp"
-#include "detect.hpp"
-#include "render_chart.hpp"
-#include "synth.hpp"
-#include "truth_lens.hpp"
+#include "vision/board.hpp"
+#include "vision/detect.hpp"
+#include "sim/render_chart.hpp"
+#include "sim/synth.hpp"
+#include "sim/truth_lens.hpp"
 
 namespace {
 

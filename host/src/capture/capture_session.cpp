@@ -12,12 +12,13 @@
 
 #include <unistd.h>
 
-#include "board.hpp"
 #include "capture/coverage.hpp"
 #include "capture/gpio.hpp"
 #include "capture/session_store.hpp"
 #include "capture/sharpness.hpp"
-#include "detect.hpp"
+#include "core/format.hpp"
+#include "vision/board.hpp"
+#include "vision/detect.hpp"
 
 namespace axcam::capture {
 
@@ -75,13 +76,6 @@ private:
     std::string block_;
     int lines_ = 0;
 };
-
-std::string fmt(const char* f, double a)
-{
-    char b[64];
-    std::snprintf(b, sizeof b, f, a);
-    return b;
-}
 
 // Mean displacement of the corners two views share (matched by chart
 // position); infinity when they share fewer than four.

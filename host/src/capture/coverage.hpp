@@ -40,7 +40,7 @@
 #include <string>
 #include <vector>
 
-#include "session.hpp"
+#include "core/session.hpp"
 
 namespace axcam::capture {
 

@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "json_io.hpp"
+#include "io/json_io.hpp"
 
 namespace axcam::capture {
 namespace fs = std::filesystem;

@@ -7,6 +7,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "core/stats.hpp"
+
 namespace axcam::capture {
 
 namespace {
@@ -46,13 +48,6 @@ std::vector<double> nearest_distances(const std::vector<Corner>& pts)
     return d;
 }
 
-double percentile(std::vector<double>& v, double q)
-{
-    const size_t k = size_t(std::lround(q * double(v.size() - 1)));
-    std::nth_element(v.begin(), v.begin() + long(k), v.end());
-    return v[k];
-}
-
 // The edge width in the window of half-size h about pixel (x0, y0), which
 // lies with a 1-px frame inside the image. NaN without contrast.
 double window_edge_width(const cv::Mat& img, int x0, int y0, int h)
@@ -71,7 +66,7 @@ double window_edge_width(const cv::Mat& img, int x0, int y0, int h)
             dir.push_back(std::atan2(gy, gx));
         }
     }
-    const double contrast = percentile(level, 0.95) - percentile(level, 0.05);
+    const double contrast = quantile_nearest(level, 0.95) - quantile_nearest(level, 0.05);
     if (!(contrast >= kMinContrast)) return NAN;
     const double floor = kGradientFloor * *std::max_element(grad.begin(), grad.end());
     // Per gradient direction (4 bins of 45 deg): motion blur widens only the
@@ -116,7 +111,7 @@ double chart_edge_width(const cv::Mat& grey, const std::vector<Corner>& corners)
         if (std::isfinite(w)) widths.push_back(w);
     }
     if (widths.empty()) return NAN;
-    return percentile(widths, 0.5);
+    return quantile_nearest(widths, 0.5);
 }
 
 }  // namespace axcam::capture

@@ -22,7 +22,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "session.hpp"
+#include "core/session.hpp"
 
 namespace axcam::capture {
 

@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "json_io.hpp"
+#include "io/json_io.hpp"
 
-#include "cli.hpp"
+#include "cli/cli.hpp"
 
 namespace axcam::cli {
 
@@ -63,8 +63,6 @@ json stats_json(const ErrorStats& s)
 {
     return {{"mean", s.mean}, {"max", s.max}, {"p90", s.p90}, {"count", s.count}, {"failed", s.failed}};
 }
-
-json pose_json(const Pose& p) { return {{"R", p.R}, {"t", p.t}}; }
 
 // ---- commands ------------------------------------------------------------------
 

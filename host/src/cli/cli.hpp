@@ -10,8 +10,8 @@
 #include <nlohmann/json.hpp>
 
 #include "axcam.h"
-#include "eval.hpp"
-#include "session.hpp"
+#include "core/session.hpp"
+#include "report/eval.hpp"
 
 namespace axcam::cli {
 
@@ -50,7 +50,6 @@ void write_camera(const axc_params& p, const std::string& path);
 void write_dense(const std::string& path, const Observations& obs, const std::string& screen);
 
 json stats_json(const ErrorStats& s);
-json pose_json(const Pose& p);
 
 // ---- the subcommands ------------------------------------------------------------
 extern const char *const synth_help, *const eval_help, *const calibrate_help, *const detect_help,

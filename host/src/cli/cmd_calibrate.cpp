@@ -11,14 +11,14 @@
 
 #include <unistd.h>
 
-#include "board.hpp"
-#include "calibrate.hpp"
-#include "compare.hpp"
-#include "detect.hpp"
-#include "json_io.hpp"
-#include "report.hpp"
+#include "calib/calibrate.hpp"
+#include "calib/compare.hpp"
+#include "io/json_io.hpp"
+#include "report/report.hpp"
+#include "vision/board.hpp"
+#include "vision/detect.hpp"
 
-#include "cli.hpp"
+#include "cli/cli.hpp"
 
 namespace axcam::cli {
 

@@ -11,7 +11,7 @@
 #include "capture/frame_convert.hpp"
 #include "capture/v4l2_camera.hpp"
 
-#include "cli.hpp"
+#include "cli/cli.hpp"
 
 namespace axcam::cli {
 

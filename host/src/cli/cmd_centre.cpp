@@ -7,10 +7,10 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "cli.hpp"
-#include "distortion_centre.hpp"
-#include "json_io.hpp"
-#include "plot.hpp"
+#include "calib/distortion_centre.hpp"
+#include "cli/cli.hpp"
+#include "io/json_io.hpp"
+#include "report/plot.hpp"
 
 namespace axcam::cli {
 

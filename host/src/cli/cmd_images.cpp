@@ -10,12 +10,12 @@
 #include <vector>
 
 #include "axcam_map.h"
-#include "json_io.hpp"
-#include "render.hpp"
-#include "truth_lens.hpp"
-#include "undistort.hpp"
+#include "io/json_io.hpp"
+#include "sim/render.hpp"
+#include "sim/truth_lens.hpp"
+#include "vision/undistort.hpp"
 
-#include "cli.hpp"
+#include "cli/cli.hpp"
 
 namespace axcam::cli {
 

@@ -14,7 +14,7 @@
 #include <sstream>
 
 
-#include "cli.hpp"
+#include "cli/cli.hpp"
 
 namespace axcam::cli {
 

@@ -8,11 +8,11 @@
 #include <string>
 #include <vector>
 
-#include "gray_code.hpp"
-#include "image_io.hpp"
-#include "json_io.hpp"
+#include "io/image_io.hpp"
+#include "io/json_io.hpp"
+#include "vision/gray_code.hpp"
 
-#include "cli.hpp"
+#include "cli/cli.hpp"
 
 namespace axcam::cli {
 

@@ -11,14 +11,14 @@
 #include <string>
 #include <vector>
 
-#include "board.hpp"
-#include "gray_code.hpp"
-#include "json_io.hpp"
-#include "render_chart.hpp"
-#include "render_screen.hpp"
-#include "synth.hpp"
+#include "io/json_io.hpp"
+#include "sim/render_chart.hpp"
+#include "sim/render_screen.hpp"
+#include "sim/synth.hpp"
+#include "vision/board.hpp"
+#include "vision/gray_code.hpp"
 
-#include "cli.hpp"
+#include "cli/cli.hpp"
 
 namespace axcam::cli {
 

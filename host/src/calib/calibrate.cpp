@@ -1,0 +1,626 @@
+// calibrate.cpp — linear initialisation, then Levenberg-Marquardt (Ceres) over
+// all intrinsics and every used view's pose (angle-axis + translation).
+//
+// Problem layout: one intrinsics block (IntrinsicLayout, padded to a
+// compile-time size, the padding held constant), one 6-vector per view; one
+// residual block of 2 per corner touching (intrinsics, pose). DENSE_SCHUR
+// eliminates the poses, leaving a system the size of the intrinsics.
+// The valid radius (first turning point of the incidence angle) is
+// recomputed from the current f before every evaluation (an
+// EvaluationCallback) and bounds the solver of (11) in every residual.
+#include "calib/calibrate.hpp"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <stdexcept>
+#include <thread>
+
+#include <ceres/ceres.h>
+#include <ceres/rotation.h>
+
+#include "calib/distortion_centre.hpp"
+#include "calib/hb_calibration.hpp"
+#include "calib/linear_init.hpp"
+#include "calib/rcc_calibration.hpp"
+#include "core/format.hpp"
+#include "core/model_math.hpp"
+#include "core/stats.hpp"
+
+namespace axcam {
+
+namespace {
+
+// What every residual reads: the layout and the current valid radius.
+struct SolverState {
+    const IntrinsicLayout* layout = nullptr;
+    const double* intrinsics = nullptr;  // the optimiser's block
+    double rho_limit = 0;                // the valid radius is searched in [0, rho_limit]
+    double rho_valid = 0;
+    void update() { rho_valid = valid_radius(layout->unpack(intrinsics, rho_limit), rho_limit); }
+};
+
+class ValidRadiusCallback : public ceres::EvaluationCallback {
+public:
+    explicit ValidRadiusCallback(SolverState* state) : state_(state) {}
+    void PrepareForEvaluation(bool, bool new_evaluation_point) override
+    {
+        if (new_evaluation_point) state_->update();
+    }
+
+private:
+    SolverState* state_;
+};
+
+// Chart point -> camera frame: P = R(pose[0..2]) (X, Y, 0) + pose[3..5].
+template <typename T>
+void chart_to_camera(const T* pose, double X, double Y, T P[3])
+{
+    const T chart[3] = {T(X), T(Y), T(0.0)};
+    ceres::AngleAxisRotatePoint(pose, chart, P);
+    for (int i = 0; i < 3; ++i) P[i] += pose[3 + i];
+}
+
+// (24): projected chart corner minus detected pixel, px.
+struct ReprojectionCost {
+    const SolverState* state;
+    Corner corner;
+    double hint;  // starting radius for the solver of (11)
+
+    template <typename T>
+    bool operator()(const T* intrinsics, const T* pose, T* residual) const
+    {
+        const Intrinsics<T> m = state->layout->unpack(intrinsics, state->rho_valid);
+        T P[3], uv[2];
+        chart_to_camera(pose, corner.X, corner.Y, P);
+        if (!project_point(m, P, uv, true, hint)) return false;
+        residual[0] = uv[0] - corner.u;
+        residual[1] = uv[1] - corner.v;
+        return true;
+    }
+};
+
+// (25): the detected pixel's ray meets the chart plane at (X', Y'); residual
+// scale * (X' - X, Y' - Y), scale a fixed px-per-metre factor (docs).
+struct SpatialCost {
+    const SolverState* state;
+    Corner corner;
+    double scale;
+
+    template <typename T>
+    bool operator()(const T* intrinsics, const T* pose, T* residual) const
+    {
+        const Intrinsics<T> m = state->layout->unpack(intrinsics, state->rho_valid);
+        const T uv[2] = {T(corner.u), T(corner.v)};
+        T origin[3], direction[3];
+        if (!unproject(m, uv, origin, direction)) return false;
+        // Into the chart frame: q = R^T (origin - t), e = R^T direction.
+        const T inverse[3] = {-pose[0], -pose[1], -pose[2]};
+        const T shifted[3] = {origin[0] - pose[3], origin[1] - pose[4], origin[2] - pose[5]};
+        T q[3], e[3];
+        ceres::AngleAxisRotatePoint(inverse, shifted, q);
+        ceres::AngleAxisRotatePoint(inverse, direction, e);
+        if (!(std::fabs(scalar(e[2])) > 1e-12)) return false;  // ray parallel to the chart
+        const T lambda = -q[2] / e[2];
+        if (!(scalar(lambda) > 0.0)) return false;             // chart behind the ray
+        residual[0] = scale * (q[0] + lambda * e[0] - corner.X);
+        residual[1] = scale * (q[1] + lambda * e[1] - corner.Y);
+        return true;
+    }
+};
+
+// The intrinsics block has one of these sizes (AutoDiffCostFunction needs it
+// at compile time); entries past IntrinsicLayout::size() are held constant.
+constexpr int kBlockSizes[] = {10, 16, 25};
+
+int block_size_for(int n)
+{
+    for (int s : kBlockSizes)
+        if (n <= s) return s;
+    throw std::invalid_argument("calibrate: too many intrinsic parameters (" + std::to_string(n) + ")");
+}
+
+template <int N, typename Cost>
+ceres::CostFunction* autodiff(const Cost& cost)
+{
+    return new ceres::AutoDiffCostFunction<Cost, 2, N, 6>(new Cost(cost));
+}
+
+template <typename Cost>
+ceres::CostFunction* make_cost(int block_size, const Cost& cost)
+{
+    switch (block_size) {
+    case 10: return autodiff<10>(cost);
+    case 16: return autodiff<16>(cost);
+    default: return autodiff<25>(cost);
+    }
+}
+
+IntrinsicLayout layout_for(const CalibrationOptions& o)
+{
+    auto bad = [](const std::string& why) { throw std::invalid_argument("calibrate: " + why); };
+    if (o.model != "ocam" && o.model != "central" && o.model != "noncentral")
+        bad("model must be ocam, central or noncentral, not '" + o.model + "'");
+    if (o.sensor != "homography" && o.sensor != "affine")
+        bad("sensor must be homography or affine, not '" + o.sensor + "'");
+    if (o.cost != "reprojection" && o.cost != "spatial")
+        bad("cost must be reprojection or spatial, not '" + o.cost + "'");
+    if (o.loss != "none" && o.loss != "huber" && o.loss != "cauchy")
+        bad("loss must be none, huber or cauchy, not '" + o.loss + "'");
+    if (o.loss != "none" && !(o.loss_scale > 0)) bad("loss_scale must be positive");
+    if (!(o.outlier_px >= 0)) bad("outlier_px must be >= 0");
+    if (o.init != "tezaur" && o.init != "hb" && o.init != "rcc")
+        bad("init must be tezaur, hb or rcc, not '" + o.init + "'");
+    if (std::isfinite(o.centre[0]) != std::isfinite(o.centre[1])) bad("centre needs both coordinates");
+    IntrinsicLayout L;
+    L.distortion_powers.clear();
+    L.shift_powers.clear();
+    if (o.model == "ocam") {
+        L.sensor_kind = AXC_SENSOR_AFFINE;
+        L.distortion_powers = {0, 2, 3, 4};
+        return L;
+    }
+    if (o.dist_params < 1 || 2 * (o.dist_params - 1) > AXC_POLY_MAX_DEGREE)
+        bad("dist_params must be 1.." + std::to_string(AXC_POLY_MAX_DEGREE / 2 + 1));
+    const int shift = o.model == "noncentral" ? o.shift_params : 0;
+    if (shift < 0 || 2 * shift > AXC_POLY_MAX_DEGREE)
+        bad("shift_params must be 0.." + std::to_string(AXC_POLY_MAX_DEGREE / 2));
+    L.sensor_kind = o.sensor == "affine" ? AXC_SENSOR_AFFINE : AXC_SENSOR_HOMOGRAPHY;
+    for (int k = 0; k < o.dist_params; ++k) L.distortion_powers.push_back(2 * k);
+    for (int m = 1; m <= shift; ++m) L.shift_powers.push_back(2 * m);
+    return L;
+}
+
+void check_observations(const Observations& obs)
+{
+    auto bad = [](const std::string& why) { throw std::runtime_error("calibrate: " + why); };
+    if (obs.image_width < 1 || obs.image_width > AXC_MAX_IMAGE_SIZE || obs.image_height < 1 ||
+        obs.image_height > AXC_MAX_IMAGE_SIZE)
+        bad("image size " + std::to_string(obs.image_width) + "x" + std::to_string(obs.image_height) +
+            " is not usable");
+    size_t total = 0;
+    double sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
+    for (const View& v : obs.views)
+        for (size_t i = 0; i < v.corners.size(); ++i) {
+            const Corner& k = v.corners[i];
+            if (!std::isfinite(k.X) || !std::isfinite(k.Y) || !std::isfinite(k.u) || !std::isfinite(k.v))
+                bad("view '" + v.name + "' corner " + std::to_string(i) + " has a non-finite value");
+            ++total;
+            sx += k.X, sy += k.Y, sxx += k.X * k.X, syy += k.Y * k.Y, sxy += k.X * k.Y;
+        }
+    if (obs.views.size() < 3) bad(std::to_string(obs.views.size()) + " views, at least 3 needed");
+    if (total < 6) bad(std::to_string(total) + " corners in all, at least 6 needed");
+    // Chart points on one line: the 2x2 scatter matrix is singular.
+    const double n = (double)total, cxx = sxx / n - sx * sx / (n * n), cyy = syy / n - sy * sy / (n * n),
+                 cxy = sxy / n - sx * sy / (n * n);
+    if (!(cxx * cyy - cxy * cxy > 1e-8 * (cxx + cyy) * (cxx + cyy)))
+        bad("all corners are collinear on the chart");
+}
+
+class Progress : public ceres::IterationCallback {
+public:
+    Progress(size_t corners, const char* unit) : corners_(corners), unit_(unit) {}
+    ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override
+    {
+        std::fprintf(stderr, "  iteration %3d  cost %.6e  rms %.4f %s  %s  %.2f s\n", s.iteration, s.cost,
+                     std::sqrt(2 * s.cost / (double)corners_), unit_,
+                     s.step_is_successful ? "step accepted" : "step rejected", s.cumulative_time_in_seconds);
+        return ceres::SOLVER_CONTINUE;
+    }
+
+private:
+    size_t corners_;
+    const char* unit_;
+};
+
+
+// One calibration run: the parameters, the Ceres problem and which corners
+// are in it.
+class Calibrator {
+public:
+    Calibrator(const Observations& obs, const CalibrationOptions& options)
+        : obs_(obs), options_(options), layout_(layout_for(options)), spatial_(options.cost == "spatial"),
+          callback_(&state_)
+    {
+    }
+    CalibrationResult run();
+
+private:
+    void initialise();
+    HbOptions hb_options() const;
+    void choose_centre();
+    LinearInit linear_start() const;
+    bool evaluates(size_t j, size_t i, double* reprojection_px);
+    void set_active(size_t j, size_t i, bool on);
+    void drop_view(size_t j);
+    double solve(const char* what);
+    int select_corners(bool outliers);
+    void covariance(double final_cost);
+    void finish();
+    size_t active_corners() const;
+    size_t used_views() const { return (size_t)std::count(res_.view_used.begin(), res_.view_used.end(), true); }
+
+    const Observations& obs_;
+    const CalibrationOptions& options_;
+    IntrinsicLayout layout_;
+    const bool spatial_;
+    int n_ = 0, block_ = 0;                   // free intrinsics, block size
+    std::vector<double> x_;                   // intrinsics block
+    std::vector<std::array<double, 6>> pose_; // angle-axis, translation
+    SolverState state_;
+    ValidRadiusCallback callback_;
+    double spatial_scale_ = 1.0;
+    double centre_[2] = {0, 0};               // distortion centre of the linear start
+    std::unique_ptr<ceres::LossFunction> loss_;
+    std::unique_ptr<ceres::Problem> problem_;
+    std::vector<std::vector<ceres::ResidualBlockId>> active_;  // per corner; null: not in the problem
+    size_t rejected_ = 0;                     // corners beyond outlier_px at the last selection
+    CalibrationResult res_;
+};
+
+// Tardif et al.'s HB, polynomial form, with the layout's powers.
+HbOptions Calibrator::hb_options() const
+{
+    HbOptions o;
+    o.noncentral = !layout_.shift_powers.empty();
+    o.form = HbOptions::Form::polynomial;
+    o.f_powers = layout_.distortion_powers;
+    o.shift_powers = layout_.shift_powers;
+    o.centre[0] = centre_[0];
+    o.centre[1] = centre_[1];
+    return o;
+}
+
+// The distortion centre of the linear start: given, searched, or the image's.
+void Calibrator::choose_centre()
+{
+    centre_[0] = std::isfinite(options_.centre[0]) ? options_.centre[0] : 0.5 * (obs_.image_width - 1);
+    centre_[1] = std::isfinite(options_.centre[1]) ? options_.centre[1] : 0.5 * (obs_.image_height - 1);
+    if (!options_.search_centre) return;
+    const Observations thin = thin_for_centre_search(obs_);
+    CentreSearchOptions co;
+    co.start[0] = centre_[0];
+    co.start[1] = centre_[1];
+    const CentreSearchResult r = find_distortion_centre(thin, hb_options(), co);
+    centre_[0] = r.centre[0];
+    centre_[1] = r.centre[1];
+    res_.centre_search_seconds = r.seconds;
+}
+
+LinearInit Calibrator::linear_start() const
+{
+    if (options_.init == "hb") return hb_to_linear_init(hb_calibrate(obs_, hb_options()));
+    if (options_.init == "rcc") {
+        RccOptions o;
+        o.centre[0] = centre_[0];
+        o.centre[1] = centre_[1];
+        return hb_to_linear_init(rcc_calibrate(obs_, o).circles, layout_.distortion_powers, layout_.shift_powers);
+    }
+    return linear_init(obs_, layout_.distortion_powers, layout_.shift_powers, 0, centre_);
+}
+
+// Linear init -> starting parameters, the problem with every corner that
+// can be evaluated there.
+void Calibrator::initialise()
+{
+    choose_centre();
+    const LinearInit init = linear_start();
+    res_.warnings = init.warnings;
+    res_.linear_centre[0] = init.centre[0];
+    res_.linear_centre[1] = init.centre[1];
+    layout_.rho_ref = init.rho_ref;
+    n_ = layout_.size();
+    block_ = block_size_for(n_);
+    // Intrinsics: c = image centre, S = I, q = 0, f and g from the init.
+    x_.assign(block_, 0.0);
+    x_[0] = init.centre[0];
+    x_[1] = init.centre[1];
+    if (layout_.sensor_kind != AXC_SENSOR_IDENTITY) x_[2] = 1.0;
+    std::copy(init.distortion.begin(), init.distortion.end(), x_.begin() + layout_.sensor_size());
+    std::copy(init.viewpoint_shift.begin(), init.viewpoint_shift.end(),
+              x_.begin() + layout_.sensor_size() + init.distortion.size());
+    const size_t J = obs_.views.size();
+    pose_.resize(J);
+    for (size_t j = 0; j < J; ++j) {
+        ceres::RotationMatrixToAngleAxis(ceres::RowMajorAdapter3x3(init.poses[j].R.data()), pose_[j].data());
+        std::copy(init.poses[j].t.begin(), init.poses[j].t.end(), pose_[j].begin() + 3);
+    }
+    state_.layout = &layout_;
+    state_.intrinsics = x_.data();
+    state_.rho_limit = 2.0 * layout_.rho_ref;
+    state_.update();
+
+    // Spatial residuals in px-equivalents: the median px per metre, 1/d of (13).
+    if (spatial_) {
+        std::vector<double> k;
+        for (size_t j = 0; j < J; ++j) {
+            if (!init.view_used[j]) continue;
+            for (const Corner& c : obs_.views[j].corners) {
+                double P[3];
+                chart_to_camera(pose_[j].data(), c.X, c.Y, P);
+                const double lateral = std::hypot(P[0], P[1]);
+                if (lateral > 0) k.push_back(std::hypot(c.u - init.centre[0], c.v - init.centre[1]) / lateral);
+            }
+        }
+        spatial_scale_ = k.empty() ? 1.0 : quantile_nearest(k, 0.5);
+    }
+
+    ceres::Problem::Options po;
+    po.evaluation_callback = &callback_;
+    po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    po.enable_fast_removal = true;
+    problem_.reset(new ceres::Problem(po));
+    if (options_.loss == "huber") loss_.reset(new ceres::HuberLoss(options_.loss_scale));
+    if (options_.loss == "cauchy") loss_.reset(new ceres::CauchyLoss(options_.loss_scale));
+    std::vector<int> padding;
+    for (int i = n_; i < block_; ++i) padding.push_back(i);
+    problem_->AddParameterBlock(x_.data(), block_);
+    if (!padding.empty()) problem_->SetManifold(x_.data(), new ceres::SubsetManifold(block_, padding));
+
+    res_.view_used.assign(J, false);
+    active_.resize(J);
+    size_t left_out = 0;
+    for (size_t j = 0; j < J; ++j) {
+        active_[j].assign(obs_.views[j].corners.size(), nullptr);
+        if (!init.view_used[j]) continue;
+        std::vector<size_t> good;
+        for (size_t i = 0; i < obs_.views[j].corners.size(); ++i)
+            if (evaluates(j, i, nullptr)) good.push_back(i);
+        left_out += obs_.views[j].corners.size() - good.size();
+        if (good.size() < 4) {
+            res_.warnings.push_back("view '" + obs_.views[j].name + "' skipped: fewer than 4 corners usable");
+            continue;
+        }
+        problem_->AddParameterBlock(pose_[j].data(), 6);
+        res_.view_used[j] = true;
+        for (size_t i : good) set_active(j, i, true);
+    }
+    if (left_out)
+        res_.warnings.push_back(std::to_string(left_out) +
+                                " corners outside the initial model's valid radius left out at the start");
+    if (used_views() < 3)
+        throw std::runtime_error("calibrate: " + std::to_string(used_views()) + " usable views, at least 3 needed");
+}
+
+// Can corner i of view j be evaluated (by the chosen cost) at the current
+// parameters? reprojection_px: its reprojection error, if it can be projected.
+bool Calibrator::evaluates(size_t j, size_t i, double* reprojection_px)
+{
+    const Corner& c = obs_.views[j].corners[i];
+    double r[2];
+    if (spatial_ && !SpatialCost{&state_, c, spatial_scale_}(x_.data(), pose_[j].data(), r)) return false;
+    if (!ReprojectionCost{&state_, c, -1.0}(x_.data(), pose_[j].data(), r)) return false;
+    if (!std::isfinite(r[0]) || !std::isfinite(r[1])) return false;
+    if (reprojection_px) *reprojection_px = std::hypot(r[0], r[1]);
+    return true;
+}
+
+void Calibrator::set_active(size_t j, size_t i, bool on)
+{
+    ceres::ResidualBlockId& id = active_[j][i];
+    if (on == (id != nullptr)) return;
+    if (!on) {
+        problem_->RemoveResidualBlock(id);
+        id = nullptr;
+        return;
+    }
+    const Corner& c = obs_.views[j].corners[i];
+    ceres::CostFunction* f =
+        spatial_ ? make_cost(block_, SpatialCost{&state_, c, spatial_scale_})
+                 : make_cost(block_, ReprojectionCost{&state_, c, std::hypot(c.u - x_[0], c.v - x_[1])});
+    id = problem_->AddResidualBlock(f, loss_.get(), x_.data(), pose_[j].data());
+}
+
+void Calibrator::drop_view(size_t j)
+{
+    for (size_t i = 0; i < active_[j].size(); ++i) set_active(j, i, false);
+    problem_->RemoveParameterBlock(pose_[j].data());
+    res_.view_used[j] = false;
+}
+
+size_t Calibrator::active_corners() const
+{
+    size_t n = 0;
+    for (const auto& v : active_) n += (size_t)std::count_if(v.begin(), v.end(), [](auto id) { return id != nullptr; });
+    return n;
+}
+
+double Calibrator::solve(const char* what)
+{
+    ceres::Solver::Options so;
+    so.linear_solver_type = ceres::DENSE_SCHUR;  // poses eliminated first
+    so.linear_solver_ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+    for (size_t j = 0; j < pose_.size(); ++j)
+        if (res_.view_used[j]) so.linear_solver_ordering->AddElementToGroup(pose_[j].data(), 0);
+    so.linear_solver_ordering->AddElementToGroup(x_.data(), 1);
+    so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+    so.max_num_iterations = 200;
+    so.function_tolerance = 1e-12;
+    so.gradient_tolerance = 1e-14;
+    so.parameter_tolerance = 1e-12;
+    so.num_threads = std::max(1, (int)std::thread::hardware_concurrency());
+    so.logging_type = ceres::SILENT;
+    Progress progress(active_corners(), spatial_ ? "px-equivalent" : "px");
+    if (options_.progress) {
+        so.callbacks.push_back(&progress);
+        std::fprintf(stderr, "calibrate: %s, %zu corners in %zu views, %d intrinsics\n", what, active_corners(),
+                     used_views(), n_);
+    }
+    ceres::Solver::Summary summary;
+    ceres::Solve(so, problem_.get(), &summary);
+    res_.iterations += (int)summary.iterations.size() - 1;
+    if (!summary.IsSolutionUsable()) throw std::runtime_error("calibrate: the solver failed: " + summary.message);
+    if (summary.termination_type == ceres::NO_CONVERGENCE)
+        res_.warnings.push_back(std::string(what) + ": no convergence in " + std::to_string(so.max_num_iterations) +
+                                " iterations");
+    state_.update();  // the last evaluation may have been a rejected step
+    return summary.final_cost;
+}
+
+// After a solve: every corner of a used view that can be evaluated (and, with
+// outlier rejection, reprojects within outlier_px) is in the problem, the
+// others are not. Returns how many corners changed.
+int Calibrator::select_corners(bool outliers)
+{
+    int changed = 0;
+    size_t rejected = 0;
+    for (size_t j = 0; j < pose_.size(); ++j) {
+        if (!res_.view_used[j]) continue;
+        std::vector<bool> want(active_[j].size());
+        size_t kept = 0;
+        for (size_t i = 0; i < want.size(); ++i) {
+            double e = 0;
+            want[i] = evaluates(j, i, &e) && !(outliers && e > options_.outlier_px);
+            if (outliers && !want[i]) ++rejected;
+            kept += want[i];
+        }
+        if (kept < 4) {
+            drop_view(j);
+            res_.warnings.push_back("view '" + obs_.views[j].name + "' dropped: fewer than 4 usable corners");
+            ++changed;
+            continue;
+        }
+        for (size_t i = 0; i < want.size(); ++i) {
+            if (want[i] == (active_[j][i] != nullptr)) continue;
+            set_active(j, i, want[i]);
+            ++changed;
+        }
+    }
+    if (used_views() < 3) throw std::runtime_error("calibrate: fewer than 3 usable views left");
+    if (outliers) rejected_ = rejected;
+    return changed;
+}
+
+// Uncertainty of the intrinsics: Ceres's covariance (which assumes residuals
+// of unit variance) times the residual variance 2 cost / (m - n). SPARSE_QR
+// first (fast); DENSE_SVD if it fails: it works on the Jacobian itself, so it
+// resolves the wide spread of column scales (p1 ~ 1e-6 next to c1 ~ 1e3) down
+// to a reciprocal condition number of 1e-24 on J^T J.
+void Calibrator::covariance(double final_cost)
+{
+    res_.parameter_stddev.assign(n_, std::nan(""));
+    const double dof = 2.0 * (double)active_corners() - n_ - 6.0 * (double)used_views();
+    const std::vector<std::pair<const double*, const double*>> pairs{{x_.data(), x_.data()}};
+    std::vector<double> C((size_t)block_ * block_);
+    bool ok = false;
+    for (ceres::CovarianceAlgorithmType algorithm : {ceres::SPARSE_QR, ceres::DENSE_SVD}) {
+        if (ok || !(dof > 0)) break;
+        ceres::Covariance::Options co;
+        co.algorithm_type = algorithm;
+        if (algorithm == ceres::DENSE_SVD) co.min_reciprocal_condition_number = 1e-24;
+        co.num_threads = std::max(1, (int)std::thread::hardware_concurrency());
+        ceres::Covariance cov(co);
+        ok = cov.Compute(pairs, problem_.get()) && cov.GetCovarianceBlock(x_.data(), x_.data(), C.data());
+    }
+    if (ok) {
+        const double variance = 2.0 * final_cost / dof;
+        for (int i = 0; i < n_; ++i)
+            res_.parameter_stddev[i] = std::sqrt(std::max(0.0, C[(size_t)i * block_ + i] * variance));
+        res_.parameter_covariance.assign((size_t)n_ * n_, 0.0);
+        for (int i = 0; i < n_; ++i)
+            for (int k = 0; k < n_; ++k)
+                res_.parameter_covariance[(size_t)i * n_ + k] = C[(size_t)i * block_ + k] * variance;
+    } else {
+        res_.warnings.push_back("covariance of the intrinsics not computed: the problem is (nearly) singular");
+    }
+    state_.update();
+}
+
+// Poses, errors and the parameter file.
+void Calibrator::finish()
+{
+    const size_t J = pose_.size();
+    res_.layout = layout_;
+    res_.parameter_names = layout_.names();
+    res_.parameter_values.assign(x_.begin(), x_.begin() + n_);
+    res_.poses.assign(J, Pose());
+    res_.view_rms_px.assign(J, 0.0);
+    double sum = 0, rho_data = 0;
+    size_t count = 0;
+    const Intrinsics<double> model = layout_.unpack(x_.data(), state_.rho_valid);
+    for (size_t j = 0; j < J; ++j) {
+        if (!res_.view_used[j]) continue;
+        ceres::AngleAxisToRotationMatrix(pose_[j].data(), ceres::RowMajorAdapter3x3(res_.poses[j].R.data()));
+        std::copy(pose_[j].begin() + 3, pose_[j].end(), res_.poses[j].t.begin());
+        double view_sum = 0;
+        size_t view_count = 0;
+        for (size_t i = 0; i < active_[j].size(); ++i) {
+            if (!active_[j][i]) continue;
+            const Corner& c = obs_.views[j].corners[i];
+            double e, xy[2];
+            const double uv[2] = {c.u, c.v};
+            if (pixel_to_ideal(model, uv, xy)) rho_data = std::max(rho_data, std::hypot(xy[0], xy[1]));
+            if (!evaluates(j, i, &e)) continue;
+            view_sum += e * e;
+            ++view_count;
+        }
+        if (view_count) res_.view_rms_px[j] = std::sqrt(view_sum / (double)view_count);
+        sum += view_sum;
+        count += view_count;
+    }
+    res_.rms_px = count ? std::sqrt(sum / (double)count) : 0.0;
+
+    // rho_max: 1.02 x the largest ideal-plane radius of any corner used; the
+    // fitted polynomials are not trusted further out.
+    res_.params = layout_.to_params(x_.data(), (uint32_t)obs_.image_width, (uint32_t)obs_.image_height,
+                                    1.02 * rho_data);
+    if (!res_.parameter_covariance.empty())
+        res_.projection_uncertainty =
+            projection_uncertainty(layout_, std::vector<double>(x_.begin(), x_.begin() + n_), state_.rho_valid,
+                                   res_.parameter_covariance, obs_.image_width, obs_.image_height, rho_data);
+    axc_model m;
+    const int rc = axc_model_init(&m, &res_.params);
+    if (rc != AXC_OK)
+        throw std::runtime_error(std::string("calibrate: the result is not a valid model: ") + axc_strerror(rc));
+    if (m.rho_valid < rho_data)
+        res_.warnings.push_back("the fitted f turns back at rho = " + fmt("%.1f", m.rho_valid) +
+                                " px, inside the data (" + fmt("%.1f", rho_data) +
+                                " px): the runtime refuses pixels beyond it");
+}
+
+CalibrationResult Calibrator::run()
+{
+    const auto start = std::chrono::steady_clock::now();
+    auto stage = [&](const char* what) {
+        if (options_.progress)
+            std::fprintf(stderr, "calibrate: %s done at %.3f s\n", what,
+                         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    };
+    check_observations(obs_);
+    initialise();
+    stage("linear initialisation");
+    if (!options_.refine) {  // the linear start as it is: no optimisation, no covariance
+        res_.parameter_stddev.assign(n_, std::nan(""));
+        finish();
+        return res_;
+    }
+    double cost = solve("Levenberg-Marquardt");
+    // Bring back corners that were outside the initial valid radius, drop
+    // outliers; re-solve until the set of corners settles.
+    const bool outliers = options_.outlier_px > 0;
+    for (int round = 0; round < 5 && select_corners(outliers) > 0; ++round)
+        cost = solve(outliers ? "re-solve without outliers" : "re-solve with every corner");
+    if (outliers)
+        res_.warnings.push_back(std::to_string(rejected_) + " corners with reprojection error above " +
+                                fmt("%g", options_.outlier_px) + " px left out");
+    stage("optimisation");
+    covariance(cost);
+    stage("covariance");
+    finish();
+    return res_;
+}
+
+}  // namespace
+
+CalibrationResult calibrate(const Observations& obs, const CalibrationOptions& options)
+{
+    const auto start = std::chrono::steady_clock::now();
+    CalibrationResult res = Calibrator(obs, options).run();
+    res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return res;
+}
+
+}  // namespace axcam

@@ -1,0 +1,697 @@
+// hb_calibration.cpp — Tardif et al. §III-B, "HB", in Axcam's conventions
+// (P_cam = R P_chart + t, x right, y down, z forward; ray (0,0,g) + s (x,y,f)).
+//
+// Per view: the radial constraint (11) gives M̄ = [R11 R12 t1; R21 R22 t2] up
+// to scale (SVD); (12): the scale is 1/σ1 of its 2×2 block, (r31, r32) =
+// ±sqrt(1 - (σ2/σ1)²) v2 (DESIGN.md's corrected Tezaur (21)); the sign of the
+// first two rows from s > 0 (points in front along their rays), the sign of
+// (r31, r32) — the 4 rotations R, DR, RD, DRD reduce to these two signs — from
+// the joint system. Then the first two rows of (14c), with g = t_d:
+//     f_d S1 − x t3 + x g_d = x S3,   f_d S2 − y t3 + y g_d = y S3,
+// S = (R11 X + R12 Y + t1, R21 X + R22 Y + t2, r31 X + r32 Y), t3 = μ_v − (r31 X0 + r32 Y0),
+// one linear least-squares problem for every f_d, g_d and t3 (i.e. μ_v).
+// See docs/hb-calibration.md.
+#include "calib/hb_calibration.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+// GCC 12 reports false -Wmaybe-uninitialized inside Eigen's triangular products.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include <Eigen/Dense>
+#pragma GCC diagnostic pop
+
+namespace axcam {
+
+namespace {
+
+// Below this |(r31, r32)| (chart tilted < 3° from fronto-parallel) the two
+// signs give nearly the same pose; either is accepted.
+const double kSmallTilt = 0.05;
+// A sign choice is clear when the other sign's cost is this many times larger.
+const double kClearRatio = 4.0;
+
+struct Term {
+    int col;
+    double value;
+};
+
+// Normal equations of a sparse least-squares problem, solved with Jacobi
+// scaling (the columns mix px and m) and LDLT.
+class NormalEquations {
+public:
+    explicit NormalEquations(int n) : N_(Eigen::MatrixXd::Zero(n, n)), b_(Eigen::VectorXd::Zero(n)) {}
+    void add(const std::vector<Term>& row, double rhs)
+    {
+        for (const Term& a : row) {
+            b_(a.col) += a.value * rhs;
+            for (const Term& c : row) N_(a.col, c.col) += a.value * c.value;
+        }
+        bb_ += rhs * rhs;
+        ++rows_;
+    }
+    // False if a column is empty or the scaled system's condition exceeds ~1e12 (1e6 for A).
+    bool solve(Eigen::VectorXd& x, double* rms) const
+    {
+        const Eigen::Index n = N_.rows();
+        Eigen::VectorXd scale(n);
+        for (Eigen::Index j = 0; j < n; ++j) {
+            if (!(N_(j, j) > 0)) return false;
+            scale(j) = 1.0 / std::sqrt(N_(j, j));
+        }
+        const Eigen::MatrixXd Ns = scale.asDiagonal() * N_ * scale.asDiagonal();
+        Eigen::LDLT<Eigen::MatrixXd> ldlt(Ns);
+        const Eigen::VectorXd d = ldlt.vectorD();
+        if (ldlt.info() != Eigen::Success || !(d.minCoeff() > 1e-12 * d.maxCoeff())) return false;
+        x = scale.asDiagonal() * ldlt.solve(scale.asDiagonal() * b_);
+        if (!x.allFinite()) return false;
+        if (rms) {
+            const double ss = x.dot(N_ * x) - 2 * x.dot(b_) + bb_;
+            *rms = rows_ ? std::sqrt(std::max(0.0, ss) / (double)rows_) : 0.0;
+        }
+        return true;
+    }
+
+private:
+    Eigen::MatrixXd N_;
+    Eigen::VectorXd b_;
+    double bb_ = 0;
+    size_t rows_ = 0;
+};
+
+// One correspondence after (11)-(12): image point about the centre, and
+// S of (14a) for the rotation with sign +1 of (r31, r32).
+struct Sample {
+    double x, y, rho;
+    double S1, S2, S3;  // S3 for sign +1; sign -1 negates it
+};
+
+struct ViewFit {
+    double B[4] = {0, 0, 0, 0};  // R11 R12 R21 R22
+    double t12[2] = {0, 0};      // t1 t2, m
+    double c[2] = {0, 0};        // (r31, r32) for sign +1
+    double Q0[2] = {0, 0};       // chart point on the optical axis (right null space of M̄)
+    bool q0_finite = false;
+    int sign = 1;
+    std::vector<Sample> samples;
+};
+
+}  // namespace
+
+std::string radial_system(const View& view, const double centre[2], double scale_px, RadialSystem& sys)
+{
+    const size_t n = view.corners.size();
+    if (n < 8) return "too few correspondences (" + std::to_string(n) + " < 8)";
+    // Normalise: chart points centred and scaled; image points only scaled,
+    // since (11) needs the origin at the distortion centre.
+    double X0 = 0, Y0 = 0;
+    for (const Corner& k : view.corners) X0 += k.X, Y0 += k.Y;
+    X0 /= (double)n;
+    Y0 /= (double)n;
+    Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+    for (const Corner& k : view.corners) {
+        const Eigen::Vector2d e(k.X - X0, k.Y - Y0);
+        cov += e * e.transpose();
+    }
+    if (!(cov.determinant() > 1e-8 * cov.trace() * cov.trace())) return "chart points are collinear";
+    const double s = std::sqrt(cov.trace() / (double)n);
+
+    // (11): x (R21 X + R22 Y + t2) - y (R11 X + R12 Y + t1) = 0, h = (R11 R12 t1 R21 R22 t2).
+    sys.A.resize((Eigen::Index)n, 6);
+    for (size_t i = 0; i < n; ++i) {
+        const Corner& k = view.corners[i];
+        const double Xh = (k.X - X0) / s, Yh = (k.Y - Y0) / s;
+        const double x = (k.u - centre[0]) / scale_px, y = (k.v - centre[1]) / scale_px;
+        sys.A.row((Eigen::Index)i) << -y * Xh, -y * Yh, -y, x * Xh, x * Yh, x;
+    }
+    sys.X0 = X0;
+    sys.Y0 = Y0;
+    sys.s = s;
+    return "";
+}
+
+namespace {
+
+// (11)-(12) for one view. Returns "" or why the view is unusable.
+std::string radial_constraint(const View& view, const double centre[2], double rho_ref, ViewFit& g)
+{
+    RadialSystem sys;
+    const std::string why = radial_system(view, centre, rho_ref, sys);
+    if (!why.empty()) return why;
+    const Eigen::MatrixXd& A = sys.A;
+    const double X0 = sys.X0, Y0 = sys.Y0, s = sys.s;
+    const size_t n = view.corners.size();
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
+    const Eigen::VectorXd sv = svd.singularValues();
+    if (!(sv(4) > 1e-8 * sv(0))) return "the radial constraint (11) has rank < 5";
+    const Eigen::VectorXd h = svd.matrixV().col(5);
+    // Back to the chart's own coordinates (a common factor 1/s is dropped).
+    Eigen::Matrix2d M2;
+    M2 << h(0), h(1), h(3), h(4);
+    const Eigen::Vector2d m3(s * h(2) - h(0) * X0 - h(1) * Y0, s * h(5) - h(3) * X0 - h(4) * Y0);
+
+    // (12): lambda M2 is the block of a rotation iff lambda = +-1/s1, and then
+    // (r31, r32) = +-sqrt(1 - (s2/s1)^2) v2 (I - B^T B = c c^T).
+    Eigen::JacobiSVD<Eigen::Matrix2d> svd2(M2, Eigen::ComputeFullV);
+    const double s1 = svd2.singularValues()(0), s2 = svd2.singularValues()(1);
+    if (!(s1 > 0)) return "no rotation block in the solution of (11)";
+    double lambda = 1.0 / s1;
+    // Sign of the first two rows (R vs DR): s > 0 along the rays, i.e.
+    // (P1, P2) . (x, y) > 0 for the correspondences.
+    double votes = 0;
+    for (const Corner& k : view.corners) {
+        const double P1 = M2(0, 0) * k.X + M2(0, 1) * k.Y + m3(0);
+        const double P2 = M2(1, 0) * k.X + M2(1, 1) * k.Y + m3(1);
+        votes += P1 * (k.u - centre[0]) + P2 * (k.v - centre[1]) > 0 ? 1 : -1;
+    }
+    if (votes < 0) lambda = -lambda;
+    if (std::fabs(votes) < 0.8 * (double)n) return "no sign of M̄ puts the correspondences in front along their rays";
+    const Eigen::Matrix2d B = lambda * M2;
+    const Eigen::Vector2d t12 = lambda * m3;
+    const double c_norm = std::sqrt(std::max(0.0, 1.0 - (s2 / s1) * (s2 / s1)));
+    const Eigen::Vector2d v2 = svd2.matrixV().col(1);
+    g.B[0] = B(0, 0), g.B[1] = B(0, 1), g.B[2] = B(1, 0), g.B[3] = B(1, 1);
+    g.t12[0] = t12(0), g.t12[1] = t12(1);
+    g.c[0] = c_norm * v2(0), g.c[1] = c_norm * v2(1);
+    // t_v0: B Q0 + t12 = 0. Far away (chart nearly parallel to the axis) it is
+    // not needed: the system uses t3, mu only reports it.
+    if (s2 > 1e-6 * s1) {
+        const Eigen::Vector2d q0 = -B.inverse() * t12;
+        g.Q0[0] = q0(0), g.Q0[1] = q0(1);
+        g.q0_finite = true;
+    }
+    for (const Corner& k : view.corners) {
+        Sample p;
+        p.x = k.u - centre[0];
+        p.y = k.v - centre[1];
+        p.rho = std::hypot(p.x, p.y);
+        if (!(p.rho > 1e-6 * rho_ref)) continue;  // no radial direction at the centre
+        p.S1 = g.B[0] * k.X + g.B[1] * k.Y + g.t12[0];
+        p.S2 = g.B[2] * k.X + g.B[3] * k.Y + g.t12[1];
+        p.S3 = g.c[0] * k.X + g.c[1] * k.Y;
+        g.samples.push_back(p);
+    }
+    if (g.samples.size() < 8) return "too few correspondences away from the distortion centre";
+    return "";
+}
+
+// The unknowns f_d and t_d as columns: polynomial terms or bins.
+struct Basis {
+    HbOptions::Form form = HbOptions::Form::polynomial;
+    bool noncentral = false;
+    double rho_ref = 1, bin_px = 1;
+    std::vector<int> f_powers, g_powers;
+    std::map<int, int> f_bin, g_bin;  // knot -> column
+    int gauge_knot = 0;               // DISCRETE, non-central: t_d = 0 there
+    int columns = 0;
+
+    int bin(double rho) const { return (int)std::floor(rho / bin_px); }
+    // False if the radius falls in a bin that is not part of the model.
+    bool terms(double rho, std::vector<Term>& f, std::vector<Term>& g) const
+    {
+        f.clear();
+        g.clear();
+        if (form == HbOptions::Form::polynomial) {
+            const double t = rho / rho_ref;
+            for (size_t k = 0; k < f_powers.size(); ++k) f.push_back({(int)k, std::pow(t, f_powers[k])});
+            if (noncentral)
+                for (size_t k = 0; k < g_powers.size(); ++k)
+                    g.push_back({(int)(f_powers.size() + k), std::pow(t, g_powers[k])});
+            return true;
+        }
+        // Linear interpolation between the knots k bin_px: f_d and t_d are
+        // the values at the knots (no model error inside a bin).
+        const double u = rho / bin_px;
+        const int k = (int)std::floor(u);
+        const double w = u - k;
+        const auto a = f_bin.find(k), b = f_bin.find(k + 1);
+        if (a == f_bin.end() || b == f_bin.end()) return false;
+        f.push_back({a->second, 1 - w});
+        f.push_back({b->second, w});
+        if (noncentral) {
+            const auto ga = g_bin.find(k), gb = g_bin.find(k + 1);  // absent: the gauge knot, t_d = 0
+            if (ga != g_bin.end()) g.push_back({ga->second, 1 - w});
+            if (gb != g_bin.end()) g.push_back({gb->second, w});
+        }
+        return true;
+    }
+};
+
+// The rows (14c) of one correspondence: f_d S_i - q_i t3 + q_i g_d = q_i S3,
+// i = 1, 2 (q = (x, y)), or their radial combination. Calls emit(row, rhs).
+template <class Emit>
+void rows_14c(const Sample& p, int sign, const std::vector<Term>& f, const std::vector<Term>& g, int t3_col,
+              bool radial, Emit emit)
+{
+    std::vector<Term> row;
+    auto one = [&](double Si, double qi) {
+        row.clear();
+        for (const Term& a : f) row.push_back({a.col, a.value * Si});
+        for (const Term& a : g) row.push_back({a.col, a.value * qi});
+        row.push_back({t3_col, -qi});
+        emit(row, qi * sign * p.S3);
+    };
+    if (radial) {
+        one((p.x * p.S1 + p.y * p.S2) / p.rho, p.rho);
+    } else {
+        one(p.S1, p.x);
+        one(p.S2, p.y);
+    }
+}
+
+// Sign of (r31, r32) from the view alone: (14c) with a central even f of
+// degree 2 or 4 and the sign that gives f(0) > 0. Flipping the sign maps a
+// solution (f, t3) to (-f, -t3) exactly, so one solve decides.
+bool provisional_sign(ViewFit& g, double rho_ref)
+{
+    Basis basis;
+    basis.rho_ref = rho_ref;
+    basis.f_powers = g.samples.size() >= 12 ? std::vector<int>{0, 2, 4} : std::vector<int>{0, 2};
+    basis.columns = (int)basis.f_powers.size();
+    NormalEquations ne(basis.columns + 1);
+    std::vector<Term> f, gt;
+    for (const Sample& p : g.samples) {
+        basis.terms(p.rho, f, gt);
+        rows_14c(p, 1, f, gt, basis.columns, false, [&](const std::vector<Term>& r, double b) { ne.add(r, b); });
+    }
+    Eigen::VectorXd x;
+    if (!ne.solve(x, nullptr)) return false;
+    g.sign = x(0) > 0 ? 1 : -1;
+    return true;
+}
+
+// Cost of one view's rows for a sign of (r31, r32), with f and g fixed at x
+// and the view's own t3 free (1-D least squares).
+double view_cost(const ViewFit& g, int sign, const Basis& basis, const Eigen::VectorXd& x, bool radial)
+{
+    double aa = 0, ar = 0, rr = 0;
+    std::vector<Term> f, gt;
+    for (const Sample& p : g.samples) {
+        if (!basis.terms(p.rho, f, gt)) continue;
+        rows_14c(p, sign, f, gt, -1, radial, [&](const std::vector<Term>& row, double b) {
+            double known = 0, a = 0;
+            for (const Term& t : row) {
+                if (t.col < 0) a = t.value;
+                else known += t.value * x(t.col);
+            }
+            const double r = b - known;  // a t3 = r
+            aa += a * a, ar += a * r, rr += r * r;
+        });
+    }
+    return aa > 0 ? rr - ar * ar / aa : rr;
+}
+
+double tilt(const ViewFit& g) { return std::hypot(g.c[0], g.c[1]); }
+
+// The DISCRETE knots: k bin_px for every interval [k, k + 1) holding at
+// least min_bin_points correspondences (both ends); g columns for all but
+// the gauge knot.
+void choose_bins(const std::vector<ViewFit>& geometry, const std::vector<size_t>& used, const HbOptions& o,
+                 Basis& basis, std::vector<std::string>& warnings)
+{
+    std::map<int, int> count;  // interval -> correspondences
+    std::map<int, double> weight;  // knot -> sum of its hat weights
+    for (size_t j : used)
+        for (const Sample& p : geometry[j].samples) {
+            const double u = p.rho / basis.bin_px;
+            const int k = (int)std::floor(u);
+            ++count[k];
+            weight[k] += 1 - (u - k);
+            weight[k + 1] += u - k;
+        }
+    // An interval is used if it has the points and both its knots carry half
+    // of that weight (else, e.g., the innermost knot is set by a few points
+    // near its far end and f_d, t_d there are noise).
+    std::map<int, bool> knots;
+    int dropped = 0;
+    for (const auto& kv : count) {
+        const double half = 0.5 * o.min_bin_points;
+        if (kv.second < o.min_bin_points || weight[kv.first] < half || weight[kv.first + 1] < half) {
+            ++dropped;
+            continue;
+        }
+        knots[kv.first] = knots[kv.first + 1] = true;
+    }
+    // Gauge knot: the best-supported one. The innermost knot would be the
+    // natural choice (g(0) = 0), but it has the fewest correspondences and its
+    // f_d - t_d ambiguity (§II-B) then shifts every t_d and mu_v together.
+    int gauge = knots.empty() ? 0 : knots.begin()->first, best = -1;
+    for (const auto& kv : knots) {
+        const int n = count[kv.first] + count[kv.first - 1];
+        if (n > best) best = n, gauge = kv.first;
+    }
+    basis.gauge_knot = gauge;
+    int col = 0;
+    for (const auto& kv : knots) basis.f_bin[kv.first] = col++;
+    if (o.noncentral)
+        for (const auto& kv : knots)
+            if (kv.first != gauge) basis.g_bin[kv.first] = col++;
+    basis.columns = col;
+    if (dropped)
+        warnings.push_back(std::to_string(dropped) + " radius intervals with fewer than " +
+                           std::to_string(o.min_bin_points) + " correspondences left out");
+}
+
+void check_options(const HbOptions& o)
+{
+    if (o.form == HbOptions::Form::polynomial) {
+        if (std::find(o.f_powers.begin(), o.f_powers.end(), 0) == o.f_powers.end())
+            throw std::invalid_argument("hb_calibrate: f needs the constant term (power 0)");
+        for (int p : o.f_powers)
+            if (p < 0 || p > AXC_POLY_MAX_DEGREE) throw std::invalid_argument("hb_calibrate: bad power of f");
+        for (int p : o.shift_powers)
+            if (p < 1 || p > AXC_POLY_MAX_DEGREE)
+                throw std::invalid_argument("hb_calibrate: powers of the shift must be 1..19 (no t^0: the gauge)");
+    } else {
+        if (!(o.bin_px > 0)) throw std::invalid_argument("hb_calibrate: bin_px must be positive");
+        if (o.min_bin_points < 1) throw std::invalid_argument("hb_calibrate: min_bin_points must be >= 1");
+    }
+}
+
+}  // namespace
+
+double correspondence_radius(const Observations& obs, const double given_centre[2], double given_rho_ref,
+                             const char* who, double centre[2])
+{
+    centre[0] = std::isfinite(given_centre[0]) ? given_centre[0] : 0.5 * (obs.image_width - 1);
+    centre[1] = std::isfinite(given_centre[1]) ? given_centre[1] : 0.5 * (obs.image_height - 1);
+    double rho_ref = given_rho_ref > 0 ? given_rho_ref : 0.0;
+    for (const View& v : obs.views)
+        for (const Corner& k : v.corners) {
+            if (!std::isfinite(k.X) || !std::isfinite(k.Y) || !std::isfinite(k.u) || !std::isfinite(k.v))
+                throw std::runtime_error(std::string(who) + ": non-finite correspondence in view '" + v.name + "'");
+            if (!(given_rho_ref > 0)) rho_ref = std::max(rho_ref, std::hypot(k.u - centre[0], k.v - centre[1]));
+        }
+    if (!(rho_ref > 0)) throw std::runtime_error(std::string(who) + ": no correspondences away from the centre");
+    return rho_ref;
+}
+
+HbResult hb_calibrate(const Observations& obs, const HbOptions& o)
+{
+    check_options(o);
+    HbResult out;
+    out.form = o.form;
+    out.noncentral = o.noncentral;
+    const double rho_ref = correspondence_radius(obs, o.centre, o.rho_ref, "hb_calibrate", out.centre);
+    out.rho_ref = rho_ref;
+
+    // Per view: (11)-(12) and the provisional sign of (r31, r32).
+    const size_t V = obs.views.size();
+    std::vector<ViewFit> geometry(V);
+    std::vector<size_t> used;
+    out.view_used.assign(V, false);
+    out.poses.assign(V, Pose());
+    out.mu.assign(V, std::numeric_limits<double>::quiet_NaN());
+    auto skip = [&](size_t j, const std::string& why) {
+        out.warnings.push_back("view '" + obs.views[j].name + "' skipped: " + why);
+    };
+    for (size_t j = 0; j < V; ++j) {
+        std::string why = radial_constraint(obs.views[j], out.centre, rho_ref, geometry[j]);
+        if (why.empty() && !provisional_sign(geometry[j], rho_ref)) why = "its own system (14c) is singular";
+        if (!why.empty()) {
+            skip(j, why);
+            continue;
+        }
+        used.push_back(j);
+    }
+
+    Basis basis;
+    basis.form = o.form;
+    basis.noncentral = o.noncentral;
+    basis.rho_ref = rho_ref;
+    basis.bin_px = o.bin_px;
+    if (o.form == HbOptions::Form::polynomial) {
+        basis.f_powers = o.f_powers;
+        if (o.noncentral) basis.g_powers = o.shift_powers;
+        basis.columns = (int)(basis.f_powers.size() + basis.g_powers.size());
+    }
+
+    // The joint system: 2n x (D + V) central, 2n x (2D - 1 + V) non-central.
+    Eigen::VectorXd x;
+    double rms = 0;
+    auto solve = [&]() {
+        if (used.size() < 3) {
+            std::string msg = "hb_calibrate: " + std::to_string(used.size()) + " usable views, at least 3 needed";
+            for (const std::string& w : out.warnings) msg += "\n  " + w;
+            throw std::runtime_error(msg);
+        }
+        if (o.form == HbOptions::Form::discrete) {
+            basis.f_bin.clear();
+            basis.g_bin.clear();
+            std::vector<std::string> notes;
+            choose_bins(geometry, used, o, basis, notes);
+        }
+        NormalEquations ne(basis.columns + (int)used.size());
+        std::vector<Term> f, g;
+        for (size_t u = 0; u < used.size(); ++u)
+            for (const Sample& p : geometry[used[u]].samples)
+                if (basis.terms(p.rho, f, g))
+                    rows_14c(p, geometry[used[u]].sign, f, g, basis.columns + (int)u, o.radial_rows,
+                             [&](const std::vector<Term>& r, double b) { ne.add(r, b); });
+        if (!ne.solve(x, &rms))
+            throw std::runtime_error("hb_calibrate: the joint system (14c) for f_d, t_d and mu_v is singular");
+    };
+    // Each view's sign is the one whose rows the joint f, g explain best;
+    // re-solve until none changes. Returns the views without a clear choice.
+    auto update_signs = [&](int& changed) {
+        std::vector<size_t> unclear;
+        changed = 0;
+        for (size_t j : used) {
+            ViewFit& g = geometry[j];
+            const double plus = view_cost(g, 1, basis, x, o.radial_rows);
+            const double minus = view_cost(g, -1, basis, x, o.radial_rows);
+            const int best = plus <= minus ? 1 : -1;
+            if (best != g.sign) ++changed;
+            g.sign = best;
+            const double lo = std::min(plus, minus), hi = std::max(plus, minus);
+            if (tilt(g) > kSmallTilt && !(hi > kClearRatio * lo)) unclear.push_back(j);
+        }
+        return unclear;
+    };
+    solve();
+    std::vector<size_t> unclear;
+    for (int round = 0; round < 8; ++round) {
+        int changed = 0;
+        unclear = update_signs(changed);
+        if (changed == 0) break;
+        solve();
+    }
+    if (!unclear.empty()) {
+        for (size_t j : unclear) skip(j, "no clear choice among the 4 rotations (R, DR, RD, DRD)");
+        std::vector<size_t> kept;
+        for (size_t j : used)
+            if (std::find(unclear.begin(), unclear.end(), j) == unclear.end()) kept.push_back(j);
+        used = kept;
+        solve();
+    }
+    // The joint choice is symmetric under flipping every view (f, t3, g -> -f,
+    // -t3, -g): the axis looks forward, f > 0 in the innermost circle.
+    std::vector<Term> f0, g0;
+    double rho_min = 1e300;
+    for (size_t j : used)
+        for (const Sample& p : geometry[j].samples)
+            if (basis.terms(p.rho, f0, g0)) rho_min = std::min(rho_min, p.rho);
+    basis.terms(o.form == HbOptions::Form::polynomial ? 0.0 : rho_min, f0, g0);
+    double f_inner = 0;
+    for (const Term& t : f0) f_inner += t.value * x(t.col);
+    if (f_inner < 0) {
+        x = -x;
+        for (size_t j : used) geometry[j].sign = -geometry[j].sign;
+    }
+    if (!(std::fabs(f_inner) > 0)) throw std::runtime_error("hb_calibrate: f at the centre is 0");
+    out.rms = rms;
+
+    // Results: poses (t3 from the system; mu_v = t3 + r31 X0 + r32 Y0).
+    for (size_t u = 0; u < used.size(); ++u) {
+        const ViewFit& g = geometry[used[u]];
+        const Eigen::Vector3d r1(g.B[0], g.B[2], g.sign * g.c[0]);
+        const Eigen::Vector3d r2(g.B[1], g.B[3], g.sign * g.c[1]);
+        const Eigen::Vector3d r3 = r1.cross(r2);
+        Pose& p = out.poses[used[u]];
+        for (int i = 0; i < 3; ++i) {
+            p.R[3 * i + 0] = r1(i);
+            p.R[3 * i + 1] = r2(i);
+            p.R[3 * i + 2] = r3(i);
+        }
+        const double t3 = x(basis.columns + (Eigen::Index)u);
+        p.t = {g.t12[0], g.t12[1], t3};
+        if (g.q0_finite) out.mu[used[u]] = t3 + g.sign * (g.c[0] * g.Q0[0] + g.c[1] * g.Q0[1]);
+        out.view_used[used[u]] = true;
+        for (const Sample& s : g.samples) out.rho_data = std::max(out.rho_data, s.rho);
+    }
+    if (o.form == HbOptions::Form::polynomial) {
+        out.f_powers = basis.f_powers;
+        out.shift_powers = basis.g_powers;
+        out.f_coeffs.assign(x.data(), x.data() + basis.f_powers.size());
+        out.shift_coeffs.assign(x.data() + basis.f_powers.size(), x.data() + basis.columns);
+    } else {
+        std::map<int, int> count;  // knot -> correspondences in its two intervals
+        for (size_t j : used)
+            for (const Sample& s : geometry[j].samples) {
+                const int k = basis.bin(s.rho);
+                ++count[k], ++count[k + 1];
+            }
+        out.gauge_rho = basis.gauge_knot * o.bin_px;
+        for (const auto& kv : basis.f_bin) {
+            out.bin_rho.push_back(kv.first * o.bin_px);
+            out.bin_count.push_back(count[kv.first]);
+            out.bin_f.push_back(x(kv.second));
+            const auto jt = basis.g_bin.find(kv.first);
+            out.bin_shift.push_back(jt == basis.g_bin.end() ? 0.0 : x(jt->second));
+        }
+        choose_bins(geometry, used, o, basis, out.warnings);  // only to report dropped bins
+    }
+    return out;
+}
+
+namespace {
+
+double interpolate(const std::vector<double>& xs, const std::vector<double>& ys, double x)
+{
+    if (xs.empty()) return 0;
+    if (x <= xs.front()) return ys.front();
+    if (x >= xs.back()) return ys.back();
+    const size_t i = (size_t)(std::upper_bound(xs.begin(), xs.end(), x) - xs.begin());
+    const double w = (x - xs[i - 1]) / (xs[i] - xs[i - 1]);
+    return (1 - w) * ys[i - 1] + w * ys[i];
+}
+
+double polynomial(const std::vector<int>& powers, const std::vector<double>& c, double t)
+{
+    double s = 0;
+    for (size_t k = 0; k < powers.size() && k < c.size(); ++k) s += c[k] * std::pow(t, powers[k]);
+    return s;
+}
+
+// f at rho = 0 from the innermost bins: least squares a + b rho^2 (even).
+double f_at_centre(const HbResult& hb)
+{
+    const size_t n = std::min<size_t>(hb.bin_rho.size(), 8);
+    if (n < 2) return hb.bin_f.empty() ? 0.0 : hb.bin_f.front();
+    Eigen::MatrixXd A((Eigen::Index)n, 2);
+    Eigen::VectorXd b((Eigen::Index)n);
+    const double r0 = hb.bin_rho[n - 1];
+    for (size_t i = 0; i < n; ++i) {
+        A((Eigen::Index)i, 0) = 1;
+        A((Eigen::Index)i, 1) = (hb.bin_rho[i] / r0) * (hb.bin_rho[i] / r0);
+        b((Eigen::Index)i) = hb.bin_f[i];
+    }
+    return A.colPivHouseholderQr().solve(b)(0);
+}
+
+}  // namespace
+
+double HbResult::focal_length(double rho) const
+{
+    if (form == HbOptions::Form::polynomial) return polynomial(f_powers, f_coeffs, rho / rho_ref);
+    return interpolate(bin_rho, bin_f, rho);
+}
+
+double HbResult::shift(double rho) const
+{
+    if (!noncentral) return 0;
+    if (form == HbOptions::Form::polynomial) return polynomial(shift_powers, shift_coeffs, rho / rho_ref);
+    return interpolate(bin_rho, bin_shift, rho);
+}
+
+LinearInit hb_to_linear_init(const HbResult& hb, const std::vector<int>& f_powers,
+                             const std::vector<int>& shift_powers)
+{
+    LinearInit init;
+    init.centre[0] = hb.centre[0];
+    init.centre[1] = hb.centre[1];
+    init.rho_ref = hb.rho_ref;
+    init.poses = hb.poses;
+    init.view_used = hb.view_used;
+    init.warnings = hb.warnings;
+    if (hb.form == HbOptions::Form::polynomial) {
+        init.distortion_powers = hb.f_powers;
+        init.distortion = hb.f_coeffs;
+        init.shift_powers = hb.shift_powers;
+        init.viewpoint_shift = hb.shift_coeffs;
+        return init;
+    }
+    // Weighted least squares over the knots, in t = rho / rho_ref.
+    const size_t K = hb.bin_rho.size();
+    if (K < f_powers.size() + 1 || (hb.noncentral && K < shift_powers.size() + 1))
+        throw std::invalid_argument("hb_to_linear_init: " + std::to_string(K) + " circles are too few for the fit");
+    auto fit = [&](const std::vector<int>& powers, const std::vector<double>& values) {
+        Eigen::MatrixXd A((Eigen::Index)K, (Eigen::Index)powers.size());
+        Eigen::VectorXd b((Eigen::Index)K);
+        for (size_t k = 0; k < K; ++k) {
+            const double w = std::sqrt((double)std::max(1, hb.bin_count[k])), t = hb.bin_rho[k] / hb.rho_ref;
+            for (size_t p = 0; p < powers.size(); ++p) A((Eigen::Index)k, (Eigen::Index)p) = w * std::pow(t, powers[p]);
+            b((Eigen::Index)k) = w * values[k];
+        }
+        const Eigen::VectorXd c = A.colPivHouseholderQr().solve(b);
+        return std::vector<double>(c.data(), c.data() + c.size());
+    };
+    init.distortion_powers = f_powers;
+    init.distortion = fit(f_powers, hb.bin_f);
+    init.shift_powers = shift_powers;
+    init.viewpoint_shift.assign(shift_powers.size(), 0.0);
+    if (hb.noncentral && !shift_powers.empty()) {
+        // The knots' gauge (t_d = 0 at gauge_rho) moved to g(0) = 0: a
+        // constant in g is the poses' displacement along the axis.
+        std::vector<int> with_constant = {0};
+        with_constant.insert(with_constant.end(), shift_powers.begin(), shift_powers.end());
+        const std::vector<double> g = fit(with_constant, hb.bin_shift);
+        std::copy(g.begin() + 1, g.end(), init.viewpoint_shift.begin());
+        for (size_t j = 0; j < init.poses.size(); ++j)
+            if (init.view_used[j]) init.poses[j].t[2] -= g[0];
+    }
+    return init;
+}
+
+int hb_to_params(const HbResult& hb, int image_width, int image_height, axc_params* out, int samples)
+{
+    if (!out || image_width <= 0 || image_height <= 0) return AXC_E_ARGUMENT;
+    axc_params_defaults(out, (uint32_t)image_width, (uint32_t)image_height, hb.centre[0], hb.centre[1]);
+    out->rho_ref = hb.rho_ref;
+    out->rho_max = 1.02 * hb.rho_data;
+    axc_radial_params& f = out->distortion;
+    axc_radial_params& g = out->viewpoint_shift;
+    if (hb.form == HbOptions::Form::polynomial) {
+        f.kind = AXC_RADIAL_POLY;
+        f.power_mask = 0;
+        for (size_t k = 0; k < hb.f_powers.size(); ++k) {
+            f.power_mask |= 1u << hb.f_powers[k];
+            f.value[hb.f_powers[k]] = hb.f_coeffs[k];
+        }
+        if (hb.noncentral && !hb.shift_powers.empty()) {
+            g.kind = AXC_RADIAL_POLY;
+            g.power_mask = 0;
+            for (size_t k = 0; k < hb.shift_powers.size(); ++k) {
+                g.power_mask |= 1u << hb.shift_powers[k];
+                g.value[hb.shift_powers[k]] = hb.shift_coeffs[k];
+            }
+        }
+    } else {
+        if (samples < 2 || samples > AXC_TABLE_MAX_SAMPLES) return AXC_E_ARGUMENT;
+        if (hb.bin_rho.empty()) return AXC_E_ARGUMENT;
+        // Table samples at i rho_max / (n - 1), from the bins; inside the
+        // innermost bin f follows the even fit through the inner bins, so
+        // f(0) is not the first bin's value carried inwards.
+        const double f0 = f_at_centre(hb), r_in = hb.bin_rho.front();
+        f.kind = AXC_RADIAL_TABLE;
+        f.count = samples;
+        f.table_rho_max = out->rho_max;
+        g.kind = hb.noncentral ? AXC_RADIAL_TABLE : AXC_RADIAL_ZERO;
+        g.count = hb.noncentral ? samples : 0;
+        g.table_rho_max = hb.noncentral ? out->rho_max : 0;
+        for (int i = 0; i < samples; ++i) {
+            const double rho = i * out->rho_max / (samples - 1);
+            f.value[i] = rho < r_in ? f0 + (hb.bin_f.front() - f0) * (rho / r_in) * (rho / r_in)
+                                    : hb.focal_length(rho);
+            if (hb.noncentral) g.value[i] = hb.shift(rho);
+        }
+    }
+    axc_model m;
+    return axc_model_init(&m, out);
+}
+
+}  // namespace axcam

@@ -1,0 +1,493 @@
+// detect.cpp — see detect.hpp and docs/detection.md.
+#include "vision/detect.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <stdexcept>
+
+#include <opencv2/aruco.hpp>
+#include <opencv2/aruco/charuco.hpp>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "io/image_io.hpp"
+
+namespace axcam {
+
+namespace {
+
+// A (possibly partial) grid of corners: pixel of corner (i, j) or absent.
+struct Grid {
+    int cols = 0, rows = 0;
+    std::vector<cv::Point2f> p;
+    std::vector<char> has;
+    Grid(int c, int r) : cols(c), rows(r), p(size_t(c) * r), has(size_t(c) * r, 0) {}
+    bool in(int i, int j) const { return i >= 0 && j >= 0 && i < cols && j < rows && has[size_t(j) * cols + i]; }
+    const cv::Point2f& at(int i, int j) const { return p[size_t(j) * cols + i]; }
+    int count() const { return int(std::count(has.begin(), has.end(), 1)); }
+};
+
+double cross(const cv::Point2f& a, const cv::Point2f& b) { return double(a.x) * b.y - double(a.y) * b.x; }
+
+// Mean distance from (i, j) to its present 4-neighbours, px (0 if none).
+double local_square(const Grid& g, int i, int j)
+{
+    static const int d[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+    double sum = 0;
+    int n = 0;
+    for (const auto& k : d)
+        if (g.in(i + k[0], j + k[1])) {
+            sum += cv::norm(g.at(i + k[0], j + k[1]) - g.at(i, j));
+            ++n;
+        }
+    return n ? sum / n : 0;
+}
+
+// Sign of the grid's orientation in the image: cross(X step, Y step) summed
+// over the cells whose three corners are present (> 0: chart seen from the
+// front with board.hpp's frame, image y down), and the number of cells of the
+// minority sign.
+double orientation(const Grid& g, int* minority = nullptr)
+{
+    double sum = 0;
+    int pos = 0, neg = 0;
+    for (int j = 0; j + 1 < g.rows; ++j)
+        for (int i = 0; i + 1 < g.cols; ++i)
+            if (g.in(i, j) && g.in(i + 1, j) && g.in(i, j + 1)) {
+                const double c = cross(g.at(i + 1, j) - g.at(i, j), g.at(i, j + 1) - g.at(i, j));
+                sum += c;
+                (c > 0 ? pos : neg)++;
+            }
+    if (minority) *minority = std::min(pos, neg);
+    return sum;
+}
+
+// Every corner against a local model of its grid neighbours: u and v as
+// quadratics in the grid indices (i, j), least squares over the neighbours in
+// the smallest window (radius 1 to 3) that spans three rows and three
+// columns with at least 8 of them. Fisheye distortion is smooth on that
+// scale (a quadratic follows the bending of the grid lines, which a
+// homography cannot); a wrong or displaced corner is off by a good part of a
+// square. Tolerance: `tolerance` local squares, doubled per axis along which
+// the corner has a neighbour on one side only. Also: every cell turns the same way (no fold or mirrored piece).
+bool validate_grid(const Grid& g, double tolerance, std::string& reason, double* worst_out = nullptr)
+{
+    int minority = 0;
+    const double turn = orientation(g, &minority);
+    if (minority > 0) {
+        reason = "validation: " + std::to_string(minority) + " grid cell(s) folded against the others";
+        return false;
+    }
+    if (!(turn > 0)) {
+        reason = "validation: chart seen mirrored (corners labelled against the chart's handedness)";
+        return false;
+    }
+    double worst = 0;
+    for (int j = 0; j < g.rows; ++j)
+        for (int i = 0; i < g.cols; ++i) {
+            if (!g.in(i, j)) continue;
+            cv::Mat A, bu, bv;
+            bool ok = false;
+            for (int r = 1; r <= 3 && !ok; ++r) {
+                A = cv::Mat(0, 6, CV_64F);
+                bu = cv::Mat(0, 1, CV_64F);
+                bv = cv::Mat(0, 1, CV_64F);
+                std::vector<char> di_seen(7, 0), dj_seen(7, 0);
+                for (int dj = -r; dj <= r; ++dj)
+                    for (int di = -r; di <= r; ++di)
+                        if ((di || dj) && g.in(i + di, j + dj)) {
+                            const double row[6] = {1.0, double(di), double(dj), double(di * di), double(di * dj),
+                                                   double(dj * dj)};
+                            A.push_back(cv::Mat(1, 6, CV_64F, const_cast<double*>(row)).clone());
+                            bu.push_back(double(g.at(i + di, j + dj).x));
+                            bv.push_back(double(g.at(i + di, j + dj).y));
+                            di_seen[size_t(di + 3)] = dj_seen[size_t(dj + 3)] = 1;
+                        }
+                const int ni = int(std::count(di_seen.begin(), di_seen.end(), 1));
+                const int nj = int(std::count(dj_seen.begin(), dj_seen.end(), 1));
+                if (A.rows < 8 || ni < 3 || nj < 3) continue;
+                cv::Mat w;
+                cv::SVD::compute(A, w);
+                ok = w.at<double>(5) > 1e-6 * w.at<double>(0);
+            }
+            if (!ok) continue;  // too few neighbours around it to judge (sparse partial board)
+            cv::Mat xu, xv;
+            cv::solve(A, bu, xu, cv::DECOMP_SVD);
+            cv::solve(A, bv, xv, cv::DECOMP_SVD);
+            const cv::Point2f pred(float(xu.at<double>(0)), float(xv.at<double>(0)));
+            const double err = cv::norm(pred - g.at(i, j));
+            const double square = local_square(g, i, j);
+            const double rel = square > 0 ? err / square : 1e9;
+            // Extrapolated along an axis (no neighbour on one side): the
+            // quadratic is less certain, twice the tolerance per such axis.
+            const int open = int(!(g.in(i - 1, j) && g.in(i + 1, j))) + int(!(g.in(i, j - 1) && g.in(i, j + 1)));
+            const double limit = tolerance * (1 << open);
+            worst = std::max(worst, rel / (1 << open));
+            if (!(rel <= limit)) {
+                char buf[200];
+                std::snprintf(buf, sizeof buf,
+                              "validation: corner (%d, %d) is %.2f px (%.2f squares) off its neighbours' grid",
+                              i, j, err, rel);
+                reason = buf;
+                return false;
+            }
+        }
+    if (worst_out) *worst_out = worst;
+    return true;
+}
+
+Grid transform(const Grid& g, int rot, bool mirror)
+{
+    // rot: quarter turns of the labelling; mirror: j -> rows - 1 - j first.
+    Grid m(g.cols, g.rows);
+    for (int j = 0; j < g.rows; ++j)
+        for (int i = 0; i < g.cols; ++i) {
+            const int jj = mirror ? g.rows - 1 - j : j;
+            m.p[size_t(j) * g.cols + i] = g.at(i, jj);
+            m.has[size_t(j) * g.cols + i] = g.has[size_t(jj) * g.cols + i];
+        }
+    Grid out(rot % 2 ? g.rows : g.cols, rot % 2 ? g.cols : g.rows);
+    for (int j = 0; j < out.rows; ++j)
+        for (int i = 0; i < out.cols; ++i) {
+            int si = i, sj = j;
+            if (rot == 1) { si = j; sj = m.rows - 1 - i; }
+            else if (rot == 2) { si = m.cols - 1 - i; sj = m.rows - 1 - j; }
+            else if (rot == 3) { si = m.cols - 1 - j; sj = i; }
+            out.p[size_t(j) * out.cols + i] = m.at(si, sj);
+            out.has[size_t(j) * out.cols + i] = m.has[size_t(sj) * m.cols + si];
+        }
+    return out;
+}
+
+// Mean grey in a small box at p.
+double sample(const cv::Mat& grey, cv::Point2f p, int half)
+{
+    const int x = int(std::lround(p.x)), y = int(std::lround(p.y));
+    const cv::Rect r = cv::Rect(x - half, y - half, 2 * half + 1, 2 * half + 1) & cv::Rect(0, 0, grey.cols, grey.rows);
+    return r.area() ? cv::mean(grey(r))[0] : 0;
+}
+
+// The labelling of a complete plain board is fixed up to its symmetries; pick
+// one by a rule (docs/detection.md):
+//  1. handedness: the chart frame must turn like the image (X right, Y down);
+//  2. cols + rows odd (board not symmetric under a half turn): the square
+//     between corners (0,0) and (1,1) is dark, as the top-left square of a
+//     chart whose outer top-left square is black;
+//  3. otherwise (half-turn symmetric, and a quarter turn too if square): the
+//     X axis (corner (0, j) -> (cols-1, j)) points to the image's right.
+Grid normalise_orientation(const Grid& g, const cv::Mat& grey)
+{
+    const bool mirror = orientation(g) < 0;
+    const bool asymmetric = (g.cols + g.rows) % 2 == 1;
+    Grid best(0, 0);
+    double best_score = -1e300;
+    for (int rot = 0; rot < 4; ++rot) {
+        if (rot % 2 && g.cols != g.rows) continue;
+        const Grid c = transform(g, rot, mirror);
+        double score;
+        if (asymmetric) {
+            const cv::Point2f s00 = (c.at(0, 0) + c.at(1, 0) + c.at(0, 1) + c.at(1, 1)) * 0.25f;
+            const cv::Point2f s10 = (c.at(1, 0) + c.at(2, 0) + c.at(1, 1) + c.at(2, 1)) * 0.25f;
+            const int half = std::max(1, int(0.15 * cv::norm(c.at(1, 0) - c.at(0, 0))));
+            score = sample(grey, s10, half) - sample(grey, s00, half);
+        } else {
+            cv::Point2f ax(0, 0);
+            for (int j = 0; j < c.rows; ++j) ax += c.at(c.cols - 1, j) - c.at(0, j);
+            score = ax.x - 1e-6 * ax.y;  // exactly vertical: X up
+        }
+        if (score > best_score) {
+            best_score = score;
+            best = c;
+        }
+    }
+    return best;
+}
+
+std::vector<Corner> to_corners(const Grid& g, const BoardSpec& board)
+{
+    std::vector<Corner> out;
+    for (int id = 0; id < board.corner_count(); ++id)
+        if (g.has[size_t(id)]) {
+            const cv::Point2f& p = g.p[size_t(id)];
+            out.push_back({board.corner_x(id), board.corner_y(id), p.x, p.y});
+        }
+    return out;
+}
+
+const int kSbFlags[] = {
+    cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY,
+    cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY,
+};
+
+bool find_sb(const cv::Mat& grey, const BoardSpec& board, std::vector<cv::Point2f>& pts)
+{
+    for (int flags : kSbFlags)
+        if (cv::findChessboardCornersSB(grey, cv::Size(board.cols, board.rows), pts, flags) &&
+            int(pts.size()) == board.corner_count())
+            return true;
+    pts.clear();
+    return false;
+}
+
+// The found board's area grown by 1.5 squares (its border squares and a
+// margin), from the grid extrapolated outwards.
+std::vector<cv::Point> board_outline(const Grid& g)
+{
+    auto ext = [&](int i, int j) {
+        // corner (i, j) moved 1.5 squares away from the board along the grid
+        const int ci = std::clamp(i, 0, g.cols - 1), cj = std::clamp(j, 0, g.rows - 1);
+        cv::Point2f p = g.at(ci, cj);
+        if (i < 0) p += 1.5f * (g.at(0, cj) - g.at(1, cj));
+        if (i >= g.cols) p += 1.5f * (g.at(g.cols - 1, cj) - g.at(g.cols - 2, cj));
+        if (j < 0) p += 1.5f * (g.at(ci, 0) - g.at(ci, 1));
+        if (j >= g.rows) p += 1.5f * (g.at(ci, g.rows - 1) - g.at(ci, g.rows - 2));
+        return cv::Point(int(std::lround(p.x)), int(std::lround(p.y)));
+    };
+    std::vector<cv::Point> poly;
+    for (int i = -1; i <= g.cols; ++i) poly.push_back(ext(i, -1));
+    for (int j = 0; j <= g.rows; ++j) poly.push_back(ext(g.cols, j));
+    for (int i = g.cols - 1; i >= -1; --i) poly.push_back(ext(i, g.rows));
+    for (int j = g.rows - 1; j >= 0; --j) poly.push_back(ext(-1, j));
+    std::vector<cv::Point> hull;
+    cv::convexHull(poly, hull);
+    return hull;
+}
+
+// Refines each corner with cornerSubPix, the window below 0.4 of its local
+// square so that it never reaches a neighbouring corner or a ChArUco marker
+// (fisheye squares shrink towards the periphery).
+void refine(const cv::Mat& grey, Grid& grid, int window, const std::vector<std::vector<cv::Point2f>>& markers,
+            const BoardSpec& board)
+{
+    const Grid g = grid;
+    const cv::TermCriteria term(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 40, 0.001);
+    for (int j = 0; j < g.rows; ++j)
+        for (int i = 0; i < g.cols; ++i) {
+            if (!g.in(i, j)) continue;
+            double square = local_square(g, i, j);
+            if (square <= 0) {
+                // no neighbour present: the size of the markers it was interpolated from
+                square = 1e9;
+                for (const auto& m : markers)
+                    square = std::min(square, cv::norm(m[0] - m[1]) * board.square_m / board.marker_m);
+            }
+            const int half = std::min(window, int(0.4 * square));
+            if (half < 2) continue;
+            std::vector<cv::Point2f> one{g.at(i, j)};
+            cv::cornerSubPix(grey, one, cv::Size(half, half), cv::Size(-1, -1), term);
+            grid.p[size_t(j) * g.cols + i] = one[0];
+        }
+}
+
+bool detect_checkerboard(const cv::Mat& grey, const BoardSpec& board, const DetectOptions& o, Grid& grid,
+                         std::string& reason)
+{
+    std::vector<cv::Point2f> pts;
+    if (!find_sb(grey, board, pts)) {
+        reason = "board not found (a plain checkerboard must be seen whole, " + std::to_string(board.cols) + "x" +
+                 std::to_string(board.rows) + " inner corners)";
+        return false;
+    }
+    Grid g(board.cols, board.rows);
+    for (int k = 0; k < board.corner_count(); ++k) {
+        g.p[size_t(k)] = pts[size_t(k)];
+        g.has[size_t(k)] = 1;
+    }
+    grid = normalise_orientation(g, grey);
+    if (o.refine_checkerboard) refine(grey, grid, o.subpix_window, {}, board);
+    if (o.reject_second_board) {
+        cv::Mat masked = grey.clone();
+        std::vector<std::vector<cv::Point>> polys{board_outline(grid)};
+        cv::fillPoly(masked, polys, cv::Scalar(cv::mean(grey)[0]));
+        std::vector<cv::Point2f> again;
+        if (cv::findChessboardCornersSB(masked, cv::Size(board.cols, board.rows), again, cv::CALIB_CB_NORMALIZE_IMAGE)) {
+            reason = "board found twice (a second " + std::to_string(board.cols) + "x" + std::to_string(board.rows) +
+                     " board, or a larger board than the spec)";
+            return false;
+        }
+    }
+    return true;
+}
+
+bool detect_charuco(const cv::Mat& grey, const BoardSpec& board, const DetectOptions& o, Grid& grid,
+                    std::string& reason)
+{
+    const int dict_id = aruco_dictionary_id(board.dictionary);
+    if (dict_id < 0) throw std::invalid_argument("unknown ArUco dictionary " + board.dictionary);
+    const cv::Ptr<cv::aruco::Dictionary> dict = cv::aruco::getPredefinedDictionary(dict_id);
+    const cv::Ptr<cv::aruco::CharucoBoard> cb = cv::aruco::CharucoBoard::create(
+        board.cols + 1, board.rows + 1, float(board.square_m), float(board.marker_m), dict);
+    cv::Ptr<cv::aruco::DetectorParameters> params = cv::aruco::DetectorParameters::create();
+    std::vector<std::vector<cv::Point2f>> markers, rejected;
+    std::vector<int> ids;
+    cv::aruco::detectMarkers(grey, dict, markers, ids, params, rejected);
+    // Markers of the dictionary that are not on this board (other objects,
+    // another board) say nothing about this one.
+    const int board_markers = int(cb->ids.size());
+    {
+        std::vector<std::vector<cv::Point2f>> m2;
+        std::vector<int> i2;
+        for (size_t k = 0; k < ids.size(); ++k)
+            if (ids[k] >= 0 && ids[k] < board_markers) {
+                m2.push_back(markers[k]);
+                i2.push_back(ids[k]);
+            }
+        markers.swap(m2);
+        ids.swap(i2);
+    }
+    // A marker id seen more than once: a second board when many are, a
+    // misread marker (grazing views, the rim) when one or two are. The
+    // copies of a misread id cannot be told apart: all of them are dropped.
+    auto drop_repeated = [&](void) {
+        std::map<int, int> seen;
+        for (int id : ids) seen[id]++;
+        int repeated = 0;
+        for (const auto& e : seen) repeated += e.second > 1;
+        if (repeated > std::max<int>(2, int(seen.size()) / 5)) {
+            reason = "board found twice (" + std::to_string(repeated) + " markers seen more than once)";
+            return false;
+        }
+        std::vector<std::vector<cv::Point2f>> m2;
+        std::vector<int> i2;
+        for (size_t k = 0; k < ids.size(); ++k)
+            if (seen[ids[k]] == 1) {
+                m2.push_back(markers[k]);
+                i2.push_back(ids[k]);
+            }
+        markers.swap(m2);
+        ids.swap(i2);
+        return true;
+    };
+    if (!drop_repeated()) return false;
+    if (!ids.empty()) cv::aruco::refineDetectedMarkers(grey, cb, markers, ids, rejected);
+    if (!drop_repeated()) return false;
+    if (ids.empty()) {
+        reason = "board not found (no marker of the board)";
+        return false;
+    }
+    std::vector<cv::Point2f> cc;
+    std::vector<int> cids;
+    cv::aruco::interpolateCornersCharuco(markers, ids, grey, cb, cc, cids);
+    Grid g(board.cols, board.rows);
+    for (size_t k = 0; k < cids.size(); ++k) {
+        const int id = cids[k];
+        if (id < 0 || id >= board.corner_count() || g.has[size_t(id)]) {
+            reason = "validation: corner id " + std::to_string(id) + " repeated or out of range";
+            return false;
+        }
+        // CharucoBoard's corner id lies at ((id % cols) + 1, (id / cols) + 1)
+        // squares, y down the drawn board: board.hpp's frame shifted by one
+        // square, so the ids coincide; checked here in case OpenCV changes.
+        const cv::Point3f& q = cb->chessboardCorners[size_t(id)];
+        if (std::fabs(q.x - float(board.square_m) - float(board.corner_x(id))) > 1e-4f * float(board.square_m) ||
+            std::fabs(q.y - float(board.square_m) - float(board.corner_y(id))) > 1e-4f * float(board.square_m))
+            throw std::logic_error("OpenCV's ChArUco corner layout differs from board.hpp's");
+        g.p[size_t(id)] = cc[k];
+        g.has[size_t(id)] = 1;
+    }
+    grid = g;
+    if (g.count() == 0) {
+        reason = "board not found (" + std::to_string(ids.size()) + " marker(s), no corner between them)";
+        return false;
+    }
+    refine(grey, grid, o.subpix_window, markers, board);
+    return true;
+}
+
+}  // namespace
+
+bool detect_view(const cv::Mat& grey_in, const BoardSpec& board, const DetectOptions& o, std::vector<Corner>& corners,
+                 std::string& reason)
+{
+    corners.clear();
+    reason.clear();
+    if (grey_in.empty() || grey_in.type() != CV_8UC1) {
+        reason = "not an 8-bit grey image";
+        return false;
+    }
+    if (board.cols < 2 || board.rows < 2 || !(board.square_m > 0)) throw std::invalid_argument("bad board spec");
+    const cv::Mat& grey = grey_in;
+    Grid grid(board.cols, board.rows);
+    const bool found = board.kind == BoardSpec::Charuco ? detect_charuco(grey, board, o, grid, reason)
+                                                        : detect_checkerboard(grey, board, o, grid, reason);
+    if (grid.cols == board.cols && grid.rows == board.rows) corners = to_corners(grid, board);
+    if (!found) return false;
+    if (grid.cols != board.cols || grid.rows != board.rows) {
+        reason = "internal: grid size changed";
+        return false;
+    }
+    for (const Corner& c : corners)
+        if (!std::isfinite(c.u) || !std::isfinite(c.v) || c.u < -0.5 || c.v < -0.5 || c.u > grey.cols - 0.5 ||
+            c.v > grey.rows - 0.5) {
+            reason = "validation: a corner outside the image";
+            return false;
+        }
+    const int need = std::min(o.min_corners, board.corner_count());
+    if (int(corners.size()) < need) {
+        reason = "too few corners (" + std::to_string(corners.size()) + " < " + std::to_string(need) + ")";
+        return false;
+    }
+    if (!validate_grid(grid, o.grid_tolerance, reason)) return false;
+    return true;
+}
+
+Detection detect_images(const std::vector<std::string>& paths, const BoardSpec& board, const DetectOptions& o)
+{
+    Detection d;
+    bool any_read = false;
+    std::map<std::string, int> names;
+    for (const std::string& path : paths) {
+        ImageStatus st;
+        st.image = path;
+        cv::Mat grey;
+        try {
+            Image img = read_image(path, true);
+            grey = cv::Mat(int(img.height), int(img.width), CV_8UC1, img.pixels.data()).clone();
+        } catch (const std::exception& e) {
+            st.reason = std::string("unreadable: ") + e.what();
+        }
+        if (!grey.empty()) {
+            if (!any_read) {
+                any_read = true;
+                d.observations.image_width = grey.cols;
+                d.observations.image_height = grey.rows;
+            }
+            if (grey.cols != d.observations.image_width || grey.rows != d.observations.image_height) {
+                st.reason = "image is " + std::to_string(grey.cols) + "x" + std::to_string(grey.rows) +
+                            ", the first image " + std::to_string(d.observations.image_width) + "x" +
+                            std::to_string(d.observations.image_height);
+            } else {
+                std::vector<Corner> corners;
+                std::string reason;
+                try {
+                    st.used = detect_view(grey, board, o, corners, reason);
+                } catch (const cv::Exception& e) {
+                    // OpenCV refusing one odd image (e.g. far too small) must not end the run
+                    st.used = false;
+                    corners.clear();
+                    reason = std::string("detection failed: ") + e.what();
+                }
+                st.corners = int(corners.size());
+                st.reason = reason;
+                if (st.used) {
+                    std::string name = std::filesystem::path(path).stem().string();
+                    // two files with the same stem (other folders): keep names unique
+                    const int n = ++names[name];
+                    if (n > 1) name += "-" + std::to_string(n);
+                    d.observations.views.push_back({name, std::move(corners)});
+                }
+            }
+        }
+        if (o.verbosity > 0)
+            std::fprintf(stderr, "detect: %s: %s, %d corners%s%s\n", path.c_str(), st.used ? "used" : "rejected",
+                         st.corners, st.reason.empty() ? "" : ": ", st.reason.c_str());
+        d.status.push_back(std::move(st));
+    }
+    if (!any_read) throw std::runtime_error("detect: none of the " + std::to_string(paths.size()) + " image(s) could be read");
+    return d;
+}
+
+}  // namespace axcam

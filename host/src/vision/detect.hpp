@@ -1,0 +1,62 @@
+// detect.hpp — chart corners in camera images: plain checkerboards with
+// OpenCV's sector-based detector, ChArUco boards from their markers, every
+// detection checked before it is used. Corners are labelled as board.hpp
+// documents (id j * cols + i at (i * square, j * square)); pixels have (0, 0)
+// at the centre of the top-left pixel. Method and thresholds: docs/detection.md.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "core/session.hpp"
+#include "vision/board.hpp"
+
+namespace axcam {
+
+struct DetectOptions {
+    // cornerSubPix half-window, px; per corner it is also
+    // kept below 0.4 of the local square so the window never spans a neighbour.
+    int subpix_window = 5;
+    // Views with fewer corners are rejected (partial ChArUco boards; a plain
+    // checkerboard is only accepted whole, so this never binds below its size).
+    int min_corners = 15;
+    // Validation: a corner may deviate from the local quadratic fitted to its
+    // grid neighbours by this fraction of the local square size (doubled per
+    // axis along which it is extrapolated: edge 2x, board corner 4x).
+    double grid_tolerance = 0.15;
+    // Plain checkerboards: refine findChessboardCornersSB's corners with
+    // cornerSubPix too (ChArUco corners always are).
+    bool refine_checkerboard = true;
+    // Plain checkerboards: search again with the found board masked out and
+    // reject the image if a second board shows up (costs a second search).
+    bool reject_second_board = true;
+    int verbosity = 0;  // 1: one line per image on stderr
+};
+
+struct ImageStatus {
+    std::string image;   // the path as given
+    bool used = false;   // its view is in Detection::observations
+    int corners = 0;     // corners found (also when rejected)
+    std::string reason;  // why not used; empty when used
+};
+
+struct Detection {
+    Observations observations;        // one view per used image, named by file stem
+    std::vector<ImageStatus> status;  // one per path, same order
+};
+
+// Searches every readable image of the first readable image's size. Any
+// failure of one image (unreadable, other size, board not found, found twice,
+// failed validation) is reported in its status and the run goes on. Throws
+// std::runtime_error only if no image could be read at all.
+Detection detect_images(const std::vector<std::string>& paths, const BoardSpec& board,
+                        const DetectOptions& options = {});
+
+// One 8-bit single-channel image. True with the validated corners (ordered
+// by id); false with `reason` set (corners then holds what was found, if any).
+bool detect_view(const cv::Mat& grey, const BoardSpec& board, const DetectOptions& options,
+                 std::vector<Corner>& corners, std::string& reason);
+
+}  // namespace axcam
