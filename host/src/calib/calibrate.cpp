@@ -9,6 +9,7 @@
 // recomputed from the current f before every evaluation (an
 // EvaluationCallback) and bounds the solver of (11) in every residual.
 #include "calib/calibrate.hpp"
+#include "core/errors.hpp"
 
 #include <algorithm>
 #include <array>
@@ -572,9 +573,7 @@ void Calibrator::finish()
             projection_uncertainty(layout_, std::vector<double>(x_.begin(), x_.begin() + n_), state_.rho_valid,
                                    res_.parameter_covariance, obs_.image_width, obs_.image_height, rho_data);
     axc_model m;
-    const int rc = axc_model_init(&m, &res_.params);
-    if (rc != AXC_OK)
-        throw std::runtime_error(std::string("calibrate: the result is not a valid model: ") + axc_strerror(rc));
+    check_axc(axc_model_init(&m, &res_.params), "calibrate: the result is not a valid model");
     if (m.rho_valid < rho_data)
         res_.warnings.push_back("the fitted f turns back at rho = " + fmt("%.1f", m.rho_valid) +
                                 " px, inside the data (" + fmt("%.1f", rho_data) +

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/errors.hpp"
 #include "io/json_io.hpp"
 
 #include "cli/cli.hpp"
@@ -45,18 +46,15 @@ Args parse(int argc, char** argv, const std::vector<std::string>& flags)
 axc_params read_camera(const std::string& path)
 {
     axc_params p;
-    int err = axc_params_read_file(&p, path.c_str());
-    if (err) throw std::runtime_error(path + ": " + axc_strerror(err));
+    check_axc(axc_params_read_file(&p, path.c_str()), path);
     axc_model m;
-    err = axc_model_init(&m, &p);
-    if (err) throw std::runtime_error(path + ": " + axc_strerror(err));
+    check_axc(axc_model_init(&m, &p), path);
     return p;
 }
 
 void write_camera(const axc_params& p, const std::string& path)
 {
-    const int err = axc_params_write_file(&p, path.c_str());
-    if (err) throw std::runtime_error(path + ": " + axc_strerror(err));
+    check_axc(axc_params_write_file(&p, path.c_str()), path);
 }
 
 json stats_json(const ErrorStats& s)

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "axcam_map.h"
+#include "core/errors.hpp"
 #include "io/json_io.hpp"
 #include "sim/render.hpp"
 #include "sim/truth_lens.hpp"
@@ -86,8 +87,7 @@ int cmd_undistort(const Args& a)
         const std::filesystem::path target(a.get("export-map"));
         std::error_code ec;
         if (target.has_parent_path()) std::filesystem::create_directories(target.parent_path(), ec);
-        const int err = axc_map_write_file(&m, a.get("export-map").c_str());
-        if (err) throw std::runtime_error(a.get("export-map") + ": " + axc_strerror(err));
+        check_axc(axc_map_write_file(&m, a.get("export-map").c_str()), a.get("export-map"));
         std::printf("undistort: map %ux%u (%s) -> %s\n", m.width, m.height, map.c_str(), a.get("export-map").c_str());
     }
     if (!images.empty()) {

@@ -15,6 +15,7 @@
 
 
 #include "cli/cli.hpp"
+#include "core/errors.hpp"
 
 namespace axcam::cli {
 
@@ -134,8 +135,7 @@ int cmd_convert(const Args& a)
     ss << in.rdbuf();
     const std::string text = ss.str();
     axc_params p;
-    const int err = axc_params_from_ocamcalib(&p, text.data(), text.size());
-    if (err) throw std::runtime_error(a.positional[0] + ": " + axc_strerror(err));
+    check_axc(axc_params_from_ocamcalib(&p, text.data(), text.size()), a.positional[0]);
     write_camera(p, a.get("output"));
     std::printf("convert: %s -> %s\n", a.positional[0].c_str(), a.get("output").c_str());
     return 0;

@@ -33,7 +33,17 @@ void poly_from_params(RadialPoly<double>& out, const axc_radial_params& r, const
     }
 }
 
-void set_poly(axc_radial_params& r, const std::vector<int>& powers, const double* c)
+// Coefficient of t^k of r, re-expressed for a new normalisation radius:
+// c t^k with t = rho / old = c (new / old)^k (rho / new)^k.
+double coefficient(const axc_radial_params& r, int k, double old_ref, double new_ref)
+{
+    if (r.kind == AXC_RADIAL_ZERO || !((r.power_mask >> k) & 1u)) return 0.0;
+    return r.value[k] * std::pow(new_ref / old_ref, k);
+}
+
+}  // namespace
+
+void set_radial_poly(axc_radial_params& r, const std::vector<int>& powers, const double* c)
 {
     std::memset(&r, 0, sizeof r);
     if (powers.empty()) return;  // AXC_RADIAL_ZERO
@@ -44,15 +54,14 @@ void set_poly(axc_radial_params& r, const std::vector<int>& powers, const double
     }
 }
 
-// Coefficient of t^k of r, re-expressed for a new normalisation radius:
-// c t^k with t = rho / old = c (new / old)^k (rho / new)^k.
-double coefficient(const axc_radial_params& r, int k, double old_ref, double new_ref)
+std::vector<int> radial_powers(const axc_radial_params& r)
 {
-    if (r.kind == AXC_RADIAL_ZERO || !((r.power_mask >> k) & 1u)) return 0.0;
-    return r.value[k] * std::pow(new_ref / old_ref, k);
+    std::vector<int> powers;
+    if (r.kind != AXC_RADIAL_POLY) return powers;
+    for (int k = 0; k <= AXC_POLY_MAX_DEGREE; ++k)
+        if ((r.power_mask >> k) & 1u) powers.push_back(k);
+    return powers;
 }
-
-}  // namespace
 
 double valid_radius(const Intrinsics<double>& m, double limit)
 {
@@ -174,8 +183,8 @@ axc_params IntrinsicLayout::to_params(const double* x, uint32_t width, uint32_t 
     for (int i = 0; i < 2; ++i) p.projective[i] = m.projective[i];
     p.rho_ref = rho_ref;
     p.rho_max = rho_max;
-    set_poly(p.distortion, distortion_powers, x + sensor_size());
-    set_poly(p.viewpoint_shift, shift_powers, x + sensor_size() + distortion_powers.size());
+    set_radial_poly(p.distortion, distortion_powers, x + sensor_size());
+    set_radial_poly(p.viewpoint_shift, shift_powers, x + sensor_size() + distortion_powers.size());
     return p;
 }
 

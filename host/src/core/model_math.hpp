@@ -121,6 +121,14 @@ double valid_radius(const Intrinsics<double>& m, double limit);
 bool solve_radius(const Intrinsics<double>& m, double R, double Z, bool use_shift,
                   double hint, double* rho);
 
+// A polynomial radial function with coefficient c[i] of t^powers[i] (powers
+// distinct, <= AXC_POLY_MAX_DEGREE); no powers: AXC_RADIAL_ZERO. The one place
+// that packs a power mask.
+void set_radial_poly(axc_radial_params& r, const std::vector<int>& powers, const double* c);
+// The powers present in a polynomial radial function, ascending (empty for
+// zero and table functions).
+std::vector<int> radial_powers(const axc_radial_params& r);
+
 // axc_params (polynomial or zero radial functions) -> Intrinsics; rho_valid is
 // valid_radius(.., rho_max). Throws std::invalid_argument for tables.
 Intrinsics<double> intrinsics_from_params(const axc_params& p);

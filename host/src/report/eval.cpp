@@ -1,6 +1,7 @@
 // eval.cpp — compare a fitted model with the ground truth of a synthetic
 // session. Projection goes through the runtime (float), whose error against
 // exact projection (< 5e-4 px) is far below the errors measured here.
+#include "core/errors.hpp"
 #include "report/eval.hpp"
 
 #include <algorithm>
@@ -33,8 +34,7 @@ namespace {
 axc_model load_model(const axc_params& p)
 {
     axc_model m;
-    int err = axc_model_init(&m, &p);
-    if (err) throw std::runtime_error(std::string("fitted model: ") + axc_strerror(err));
+    check_axc(axc_model_init(&m, &p), "fitted model");
     return m;
 }
 

@@ -1,6 +1,7 @@
 // report.cpp — see report.hpp and docs/report.md. All numbers come from the
 // double-precision mirror of the runtime's model (model_math.hpp), the same
 // one the calibration minimises, so the RMS here is the calibration's RMS.
+#include "core/errors.hpp"
 #include "report/report.hpp"
 
 #include <algorithm>
@@ -126,8 +127,7 @@ ReportResult write_report(const ReportInput& in, const std::string& dir)
     if (in.result && in.result->view_used.size() != J)
         throw std::invalid_argument("write_report: the calibration result is not of these observations");
     axc_model am;
-    const int rc = axc_model_init(&am, &P);
-    if (rc != AXC_OK) throw std::runtime_error(std::string("write_report: camera: ") + axc_strerror(rc));
+    check_axc(axc_model_init(&am, &P), "write_report: camera");
     const Intrinsics<double> m = intrinsics_from_params(P);
     const bool central = m.viewpoint_shift.count == 0 ||
                          std::all_of(m.viewpoint_shift.c, m.viewpoint_shift.c + m.viewpoint_shift.count,

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "core/errors.hpp"
 #include "io/image_io.hpp"
 
 namespace axcam {
@@ -31,8 +32,6 @@ void multiply(const double a[9], const double b[9], double out[9])
         for (int k = 0; k < 3; ++k) out[3 * i + k] = a[3 * i] * b[k] + a[3 * i + 1] * b[3 + k] + a[3 * i + 2] * b[6 + k];
 }
 
-std::string runtime_error_text(int err) { return axc_strerror(err); }
-
 }  // namespace
 
 axc_view make_view(const UndistortOptions& o, const axc_model& camera)
@@ -41,7 +40,7 @@ axc_view make_view(const UndistortOptions& o, const axc_model& camera)
     const double fov = o.fov_deg > 0 ? o.fov_deg : default_fov_deg(o.view_kind);
     axc_view v;
     int err = axc_view_init(&v, o.view_kind, w, h, float(fov));
-    if (err) throw std::invalid_argument("view: " + runtime_error_text(err) + " (check --fov and --size)");
+    if (err) throw std::invalid_argument(std::string("view: ") + axc_strerror(err) + " (check --fov and --size)");
 
     // view -> camera: yaw about the camera's y axis (positive: to the right),
     // then pitch about x (positive: up), then roll about the view axis.
@@ -56,7 +55,7 @@ axc_view make_view(const UndistortOptions& o, const axc_model& camera)
     v.depth_kind = o.depth_kind;
     v.depth = float(o.depth_m);
     err = axc_view_check(&v);
-    if (err) throw std::invalid_argument("view: " + runtime_error_text(err) + " (check --depth)");
+    if (err) throw std::invalid_argument(std::string("view: ") + axc_strerror(err) + " (check --depth)");
     return v;
 }
 
@@ -67,8 +66,7 @@ void build_map(const axc_model& camera, const axc_view& view, int map_kind, int 
     const size_t bytes = axc_map_size(map_kind, view.width, view.height, g);
     if (!bytes) throw std::invalid_argument("map: unsupported size or grid");
     storage.assign((bytes + 3) / 4, 0);  // uint32_t: the 4-byte alignment the runtime asks for
-    const int err = axc_map_build(&map, &camera, &view, map_kind, g, storage.data(), bytes, 0, view.height);
-    if (err) throw std::runtime_error("map: " + runtime_error_text(err));
+    check_axc(axc_map_build(&map, &camera, &view, map_kind, g, storage.data(), bytes, 0, view.height), "map");
 }
 
 std::vector<std::string> undistort_images(const axc_map& map, const std::vector<std::string>& images,
@@ -97,7 +95,7 @@ std::vector<std::string> undistort_images(const axc_map& map, const std::vector<
             int err = axc_image_init(&src, in.format, in.width, in.height, in.pixels.data());
             if (!err) err = axc_image_init(&dst, out.format, out.width, out.height, out.pixels.data());
             if (!err) err = axc_remap(&map, &src, &dst, border, border_value, 0, map.height);
-            if (err) throw std::runtime_error(path + ": remap: " + runtime_error_text(err));
+            check_axc(err, path + ": remap");
             const std::string target = (fs::path(out_dir) / fs::path(path).stem()).string() + ".png";
             write_png(target, out);
             written.push_back(target);
