@@ -3,6 +3,11 @@
 // file with the numbers behind them, a short text summary and flags for the
 // usual problems of a calibration session. What each file shows and every
 // threshold: docs/report.md.
+//
+// Where the pieces live: report_data.hpp computes every number and flag
+// without writing anything; report_figures.hpp draws the six pictures (on
+// plot.hpp's chart layer); report_files.hpp gives the text of report.json and
+// summary.txt; write_report (report.cpp) runs them in turn.
 #pragma once
 
 #include <string>
