@@ -20,6 +20,7 @@ namespace {
 
 constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
 constexpr double kTickFont = 0.45, kLabelFont = 0.55, kTitleFont = 0.7;
+const cv::Scalar kGridColour(232, 232, 232), kAxisColour(90, 90, 90);
 
 cv::Size text_size(const std::string& s, double scale, int thickness = 1)
 {
@@ -77,8 +78,8 @@ using LegendItems = std::vector<std::pair<std::string, std::pair<cv::Scalar, int
 
 // A legend in rows under the title: items (style 0 line, 1 dashed line, 2 dot,
 // 3 bar), then notes, laid out left to right and wrapped at `width`. Returns
-// the height used; draws only if m is not empty.
-int legend_rows(cv::Mat* m, int x0, int y0, int width, const LegendItems& items, const std::vector<std::string>& notes)
+// the height used.
+int legend_rows(cv::Mat& m, int x0, int y0, int width, const LegendItems& items, const std::vector<std::string>& notes)
 {
     const int row = 22;
     int x = x0, y = y0, rows = 0;
@@ -96,17 +97,16 @@ int legend_rows(cv::Mat* m, int x0, int y0, int width, const LegendItems& items,
     for (const auto& it : items) {
         const int w = 34 + text_size(it.first, kTickFont).width;
         const int at = place(w), yy = y + row / 2;
-        if (!m) continue;
         const cv::Scalar c = it.second.first;
         const int style = it.second.second;
-        if (style == 2) cv::circle(*m, cv::Point(at + 13, yy), 4, c, cv::FILLED, cv::LINE_AA);
-        else if (style == 3) cv::rectangle(*m, cv::Rect(at + 5, yy - 6, 16, 12), c, cv::FILLED);
-        else segment(*m, cv::Point2d(at, yy), cv::Point2d(at + 26, yy), c, 2, style == 1);
-        text(*m, it.first, cv::Point(at + 34, yy), kTickFont, kBlack);
+        if (style == 2) cv::circle(m, cv::Point(at + 13, yy), 4, c, cv::FILLED, cv::LINE_AA);
+        else if (style == 3) cv::rectangle(m, cv::Rect(at + 5, yy - 6, 16, 12), c, cv::FILLED);
+        else segment(m, cv::Point2d(at, yy), cv::Point2d(at + 26, yy), c, 2, style == 1);
+        text(m, it.first, cv::Point(at + 34, yy), kTickFont, kBlack);
     }
     for (const auto& n : notes) {
         const int at = place(text_size(n, kTickFont).width);
-        if (m) text(*m, n, cv::Point(at, y + row / 2), kTickFont, cv::Scalar(80, 80, 80));
+        text(m, n, cv::Point(at, y + row / 2), kTickFont, cv::Scalar(80, 80, 80));
     }
     return rows * row;
 }
@@ -212,136 +212,155 @@ void Figure::note(std::string text) { notes_.push_back(std::move(text)); }
 
 void Figure::x_ticks(std::vector<std::pair<double, std::string>> ticks) { x_ticks_ = std::move(ticks); }
 
-cv::Mat Figure::render() const
-{
-    // Ranges: explicit, or from the data widened to whole ticks.
-    auto range = [&](const Axis& a, bool is_x, bool right, double& lo, double& hi) {
-        lo = a.lo;
-        hi = a.hi;
-        if (std::isfinite(lo) && std::isfinite(hi) && hi > lo) return;
-        double dlo = std::numeric_limits<double>::infinity(), dhi = -dlo;
-        for (const Series& s : series_) {
-            if (!is_x && s.right != right) continue;
-            const std::vector<double>& v = is_x ? s.x : s.y;
-            for (size_t i = 0; i < v.size(); ++i) {
-                if (!std::isfinite(v[i])) continue;
-                double lo_i = v[i], hi_i = v[i];
-                if (s.kind == Kind::Bars && is_x) {
-                    lo_i -= s.width / 2;
-                    hi_i += s.width / 2;
-                }
-                dlo = std::min(dlo, lo_i);
-                dhi = std::max(dhi, hi_i);
-            }
-            if (s.kind == Kind::Bars && !is_x) dlo = std::min(dlo, 0.0);
-        }
-        if (!std::isfinite(dlo)) dlo = 0, dhi = 1;
-        if (std::isfinite(lo)) dlo = lo;
-        if (std::isfinite(hi)) dhi = hi;
-        if (!(dhi > dlo)) dhi = dlo + (dlo == 0 ? 1 : std::fabs(dlo) * 0.1);
-        double step;
-        nice_ticks(dlo, dhi, 6, &step);
-        lo = std::isfinite(a.lo) ? a.lo : std::floor(dlo / step + 1e-9) * step;
-        hi = std::isfinite(a.hi) ? a.hi : std::ceil(dhi / step - 1e-9) * step;
-        if (!(hi > lo)) hi = lo + step;
-    };
-    double xlo, xhi, ylo, yhi, y2lo = 0, y2hi = 1;
-    range(x_, true, false, xlo, xhi);
-    range(y_, false, false, ylo, yhi);
-    const bool two = y2_.used;
-    if (two) range(y2_, false, true, y2lo, y2hi);
+// The plot area and the data ranges it shows.
+struct Figure::Frame {
+    cv::Rect area;
+    double xlo = 0, xhi = 1, ylo = 0, yhi = 1, y2lo = 0, y2hi = 1;
 
+    double px(double x) const { return area.x + (x - xlo) / (xhi - xlo) * area.width; }
+    double py(double y, bool right) const
+    {
+        const double lo = right ? y2lo : ylo, hi = right ? y2hi : yhi;
+        return area.y + area.height - (y - lo) / (hi - lo) * area.height;
+    }
+};
+
+// The axis' range: explicit, or from the data (of the series on that side for
+// a y axis) widened to whole ticks.
+void Figure::axis_range(const Axis& a, bool is_x, bool right, double& lo, double& hi) const
+{
+    lo = a.lo;
+    hi = a.hi;
+    if (std::isfinite(lo) && std::isfinite(hi) && hi > lo) return;
+    double dlo = std::numeric_limits<double>::infinity(), dhi = -dlo;
+    for (const Series& s : series_) {
+        if (!is_x && s.right != right) continue;
+        const std::vector<double>& v = is_x ? s.x : s.y;
+        for (size_t i = 0; i < v.size(); ++i) {
+            if (!std::isfinite(v[i])) continue;
+            double lo_i = v[i], hi_i = v[i];
+            if (s.kind == Kind::Bars && is_x) {
+                lo_i -= s.width / 2;
+                hi_i += s.width / 2;
+            }
+            dlo = std::min(dlo, lo_i);
+            dhi = std::max(dhi, hi_i);
+        }
+        if (s.kind == Kind::Bars && !is_x) dlo = std::min(dlo, 0.0);
+    }
+    if (!std::isfinite(dlo)) dlo = 0, dhi = 1;
+    if (std::isfinite(lo)) dlo = lo;
+    if (std::isfinite(hi)) dhi = hi;
+    if (!(dhi > dlo)) dhi = dlo + (dlo == 0 ? 1 : std::fabs(dlo) * 0.1);
+    double step;
+    nice_ticks(dlo, dhi, 6, &step);
+    lo = std::isfinite(a.lo) ? a.lo : std::floor(dlo / step + 1e-9) * step;
+    hi = std::isfinite(a.hi) ? a.hi : std::ceil(dhi / step - 1e-9) * step;
+    if (!(hi > lo)) hi = lo + step;
+}
+
+// The legend of the series with one, then the notes; returns the height used.
+int Figure::draw_legend(cv::Mat& m, int left, int width) const
+{
     LegendItems items;
     for (const Series& s : series_) {
         if (s.legend.empty()) continue;
         const int style = s.kind == Kind::Scatter ? 2 : s.kind == Kind::Bars ? 3 : s.dashed ? 1 : 0;
         items.push_back({s.legend, {s.color, style}});
     }
-    cv::Mat m(height_, width_, CV_8UC3, cv::Scalar(255, 255, 255));
-    const int left = 90, right = two ? 90 : 30, bottom = 65;
-    const int legend_h = legend_rows(nullptr, left, 40, width_ - left - right, items, notes_);
-    const int top = 44 + legend_h + (legend_h ? 8 : 0);
-    legend_rows(&m, left, 40, width_ - left - right, items, notes_);
-    const cv::Rect area(left, top, width_ - left - right, height_ - top - bottom);
-    auto px = [&](double x) { return area.x + (x - xlo) / (xhi - xlo) * area.width; };
-    auto py = [&](double y, bool r) {
-        const double lo = r ? y2lo : ylo, hi = r ? y2hi : yhi;
-        return area.y + area.height - (y - lo) / (hi - lo) * area.height;
-    };
+    return legend_rows(m, left, 40, width, items, notes_);
+}
 
-    text(m, title_, cv::Point(width_ / 2, 22), kTitleFont, kBlack, 1, 2);
-
-    // Grid and ticks.
+// Grid lines, ticks and their labels, and the axis labels.
+void Figure::draw_axes(cv::Mat& m, const Frame& f) const
+{
+    const cv::Rect& area = f.area;
     double step;
-    const cv::Scalar grid(232, 232, 232), axis_colour(90, 90, 90);
     std::vector<std::pair<double, std::string>> xt = x_ticks_;
     if (xt.empty())
-        for (double v : nice_ticks(xlo, xhi, std::max(3, area.width / 110), &step)) xt.push_back({v, tick_label(v, step)});
+        for (double v : nice_ticks(f.xlo, f.xhi, std::max(3, area.width / 110), &step))
+            xt.push_back({v, tick_label(v, step)});
     for (const auto& t : xt) {
-        if (t.first < xlo - 1e-9 * (xhi - xlo) || t.first > xhi + 1e-9 * (xhi - xlo)) continue;
-        const int x = int(std::lround(px(t.first)));
-        cv::line(m, cv::Point(x, area.y), cv::Point(x, area.y + area.height), grid, 1);
-        cv::line(m, cv::Point(x, area.y + area.height), cv::Point(x, area.y + area.height + 5), axis_colour, 1);
+        if (t.first < f.xlo - 1e-9 * (f.xhi - f.xlo) || t.first > f.xhi + 1e-9 * (f.xhi - f.xlo)) continue;
+        const int x = int(std::lround(f.px(t.first)));
+        cv::line(m, cv::Point(x, area.y), cv::Point(x, area.y + area.height), kGridColour, 1);
+        cv::line(m, cv::Point(x, area.y + area.height), cv::Point(x, area.y + area.height + 5), kAxisColour, 1);
         text(m, t.second, cv::Point(x, area.y + area.height + 17), kTickFont, kBlack, 1);
     }
-    for (double v : nice_ticks(ylo, yhi, std::max(3, area.height / 70), &step)) {
-        const int y = int(std::lround(py(v, false)));
-        cv::line(m, cv::Point(area.x, y), cv::Point(area.x + area.width, y), grid, 1);
-        cv::line(m, cv::Point(area.x - 5, y), cv::Point(area.x, y), axis_colour, 1);
+    for (double v : nice_ticks(f.ylo, f.yhi, std::max(3, area.height / 70), &step)) {
+        const int y = int(std::lround(f.py(v, false)));
+        cv::line(m, cv::Point(area.x, y), cv::Point(area.x + area.width, y), kGridColour, 1);
+        cv::line(m, cv::Point(area.x - 5, y), cv::Point(area.x, y), kAxisColour, 1);
         text(m, tick_label(v, step), cv::Point(area.x - 9, y), kTickFont, kBlack, 2);
     }
-    if (two)
-        for (double v : nice_ticks(y2lo, y2hi, std::max(3, area.height / 70), &step)) {
-            const int y = int(std::lround(py(v, true)));
-            cv::line(m, cv::Point(area.x + area.width, y), cv::Point(area.x + area.width + 5, y), axis_colour, 1);
+    if (y2_.used)
+        for (double v : nice_ticks(f.y2lo, f.y2hi, std::max(3, area.height / 70), &step)) {
+            const int y = int(std::lround(f.py(v, true)));
+            cv::line(m, cv::Point(area.x + area.width, y), cv::Point(area.x + area.width + 5, y), kAxisColour, 1);
             text(m, tick_label(v, step), cv::Point(area.x + area.width + 9, y), kTickFont, kBlack, 0);
         }
     text(m, x_.label, cv::Point(area.x + area.width / 2, height_ - 18), kLabelFont, kBlack, 1);
     vertical_text(m, y_.label, cv::Point(20, area.y + area.height / 2), kLabelFont, kBlack);
-    if (two) vertical_text(m, y2_.label, cv::Point(width_ - 18, area.y + area.height / 2), kLabelFont, kBlack);
+    if (y2_.used) vertical_text(m, y2_.label, cv::Point(width_ - 18, area.y + area.height / 2), kLabelFont, kBlack);
+}
 
-    // Series, clipped to the plot area (drawn into its region of the canvas).
-    cv::Mat roi = m(area);
-    const cv::Point2d o(area.x, area.y);
-    for (const Series& s : series_) {
-        switch (s.kind) {
-        case Kind::Line:
-            for (size_t i = 1; i < s.x.size() && i < s.y.size(); ++i) {
-                if (!std::isfinite(s.x[i - 1] + s.y[i - 1] + s.x[i] + s.y[i])) continue;
-                segment(roi, cv::Point2d(px(s.x[i - 1]), py(s.y[i - 1], s.right)) - o,
-                        cv::Point2d(px(s.x[i]), py(s.y[i], s.right)) - o, s.color, s.size, s.dashed);
-            }
-            break;
-        case Kind::Scatter:
-            for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
-                if (!std::isfinite(s.x[i] + s.y[i])) continue;
-                const cv::Point2d p = cv::Point2d(px(s.x[i]), py(s.y[i], s.right)) - o;
-                cv::circle(roi, cv::Point(int(std::lround(p.x)), int(std::lround(p.y))), s.size, s.color, cv::FILLED,
-                           cv::LINE_AA);
-            }
-            break;
-        case Kind::Bars:
-            for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
-                if (!std::isfinite(s.x[i] + s.y[i])) continue;
-                const double x0 = px(s.x[i] - s.width / 2) - o.x, x1 = px(s.x[i] + s.width / 2) - o.x;
-                const double y0 = py(std::max(0.0, ylo), false) - o.y, y1 = py(s.y[i], false) - o.y;
-                const cv::Point a(int(std::lround(x0)) + 1, int(std::lround(std::min(y0, y1))));
-                const cv::Point b(std::max(int(std::lround(x1)) - 1, a.x), int(std::lround(std::max(y0, y1))));
-                cv::rectangle(roi, a, b, i < s.colors.size() ? s.colors[i] : s.color, cv::FILLED);
-            }
-            break;
-        case Kind::VLine:
-            segment(roi, cv::Point2d(px(s.x[0]) - o.x, 0), cv::Point2d(px(s.x[0]) - o.x, area.height), s.color, s.size,
-                    s.dashed);
-            break;
-        case Kind::HLine:
-            segment(roi, cv::Point2d(0, py(s.y[0], s.right) - o.y), cv::Point2d(area.width, py(s.y[0], s.right) - o.y),
-                    s.color, s.size, s.dashed);
-            break;
+// One series into roi, the plot area's region of the canvas (so it is clipped).
+void Figure::draw_series(cv::Mat& roi, const Frame& f, const Series& s) const
+{
+    const cv::Point2d o(f.area.x, f.area.y);
+    switch (s.kind) {
+    case Kind::Line:
+        for (size_t i = 1; i < s.x.size() && i < s.y.size(); ++i) {
+            if (!std::isfinite(s.x[i - 1] + s.y[i - 1] + s.x[i] + s.y[i])) continue;
+            segment(roi, cv::Point2d(f.px(s.x[i - 1]), f.py(s.y[i - 1], s.right)) - o,
+                    cv::Point2d(f.px(s.x[i]), f.py(s.y[i], s.right)) - o, s.color, s.size, s.dashed);
         }
+        break;
+    case Kind::Scatter:
+        for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
+            if (!std::isfinite(s.x[i] + s.y[i])) continue;
+            const cv::Point2d p = cv::Point2d(f.px(s.x[i]), f.py(s.y[i], s.right)) - o;
+            cv::circle(roi, cv::Point(int(std::lround(p.x)), int(std::lround(p.y))), s.size, s.color, cv::FILLED,
+                       cv::LINE_AA);
+        }
+        break;
+    case Kind::Bars:
+        for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
+            if (!std::isfinite(s.x[i] + s.y[i])) continue;
+            const double x0 = f.px(s.x[i] - s.width / 2) - o.x, x1 = f.px(s.x[i] + s.width / 2) - o.x;
+            const double y0 = f.py(std::max(0.0, f.ylo), false) - o.y, y1 = f.py(s.y[i], false) - o.y;
+            const cv::Point a(int(std::lround(x0)) + 1, int(std::lround(std::min(y0, y1))));
+            const cv::Point b(std::max(int(std::lround(x1)) - 1, a.x), int(std::lround(std::max(y0, y1))));
+            cv::rectangle(roi, a, b, i < s.colors.size() ? s.colors[i] : s.color, cv::FILLED);
+        }
+        break;
+    case Kind::VLine:
+        segment(roi, cv::Point2d(f.px(s.x[0]) - o.x, 0), cv::Point2d(f.px(s.x[0]) - o.x, f.area.height), s.color,
+                s.size, s.dashed);
+        break;
+    case Kind::HLine:
+        segment(roi, cv::Point2d(0, f.py(s.y[0], s.right) - o.y),
+                cv::Point2d(f.area.width, f.py(s.y[0], s.right) - o.y), s.color, s.size, s.dashed);
+        break;
     }
-    cv::rectangle(m, area, axis_colour, 1);
+}
 
+cv::Mat Figure::render() const
+{
+    cv::Mat m(height_, width_, CV_8UC3, cv::Scalar(255, 255, 255));
+    const int left = 90, right = y2_.used ? 90 : 30, bottom = 65;
+    const int legend_h = draw_legend(m, left, width_ - left - right);
+    const int top = 44 + legend_h + (legend_h ? 8 : 0);
+    Frame f;
+    f.area = cv::Rect(left, top, width_ - left - right, height_ - top - bottom);
+    axis_range(x_, true, false, f.xlo, f.xhi);
+    axis_range(y_, false, false, f.ylo, f.yhi);
+    if (y2_.used) axis_range(y2_, false, true, f.y2lo, f.y2hi);
+    text(m, title_, cv::Point(width_ / 2, 22), kTitleFont, kBlack, 1, 2);
+    draw_axes(m, f);
+    cv::Mat roi = m(f.area);
+    for (const Series& s : series_) draw_series(roi, f, s);
+    cv::rectangle(m, f.area, kAxisColour, 1);
     return m;
 }
 

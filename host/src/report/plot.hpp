@@ -78,6 +78,12 @@ private:
         int size = 2;
         double width = 0;
     };
+    struct Frame;
+    void axis_range(const Axis& a, bool is_x, bool right, double& lo, double& hi) const;
+    int draw_legend(cv::Mat& m, int left, int width) const;
+    void draw_axes(cv::Mat& m, const Frame& f) const;
+    void draw_series(cv::Mat& roi, const Frame& f, const Series& s) const;
+
     int width_, height_;
     std::string title_;
     Axis x_, y_, y2_;
