@@ -103,16 +103,11 @@ ErrorStats heldout_error(const Projector& project, const Truth& truth)
     return error_stats(err, failed);
 }
 
-}  // namespace
-
-Evaluation evaluate(const axc_params& fitted, const Truth& truth, const Observations& observations,
-                    const std::vector<Pose>& fitted_poses, const std::vector<bool>* fitted_used)
+// The fitted poses against the true ones, the reprojection error at the
+// fitted poses, and the fitted model's error at the true poses.
+void pose_errors(const axc_model& m, const Truth& truth, const Observations& observations,
+                 const std::vector<Pose>& fitted_poses, const std::vector<bool>* fitted_used, Evaluation& e)
 {
-    const axc_model m = load_model(fitted);
-    Evaluation e;
-    e.principal_point_px = std::hypot(fitted.centre[0] - truth.lens.cx, fitted.centre[1] - truth.lens.cy);
-    e.distortion_curve_px = curve_error(m, truth.lens);
-
     std::vector<double> rot, trans, pose_px, reproj;
     int pose_failed = 0, reproj_failed = 0;
     for (size_t j = 0; j < truth.poses.size() && j < observations.views.size(); ++j) {
@@ -148,7 +143,11 @@ Evaluation evaluate(const axc_params& fitted, const Truth& truth, const Observat
         e.translation_mm = error_stats(trans);
     }
     e.true_pose_px = error_stats(pose_px, pose_failed);
+}
 
+// Held-out directions up to 85 degrees off the axis.
+ErrorStats directions_85deg_error(const axc_model& m, const Truth& truth)
+{
     std::vector<double> within85;
     int failed85 = 0;
     for (const TestPoint& t : truth.test_points) {
@@ -158,15 +157,13 @@ Evaluation evaluate(const axc_params& fitted, const Truth& truth, const Observat
         if (axc_project_direction(&m, P, uv, nullptr)) ++failed85;
         else within85.push_back(std::hypot(uv[0] - t.u, uv[1] - t.v));
     }
-    e.directions_85deg_px = error_stats(within85, failed85);
+    return error_stats(within85, failed85);
+}
 
-    e.heldout_refit_px = heldout_error(
-        [im = intrinsics_from_params(fitted)](const double P[3], double uv[2]) { return project_point(im, P, uv); },
-        truth);
-    const TruthModel true_model(truth.lens);
-    e.heldout_refit_truth_px = heldout_error(
-        [&true_model](const double P[3], double uv[2]) { return true_model.project(P, false, uv); }, truth);
-
+// Held-out points per depth class.
+std::vector<DepthStats> prediction_errors(const axc_model& m, const Truth& truth)
+{
+    std::vector<DepthStats> out;
     const char* names[] = {"0.3", "0.5", "1", "3", "inf"};
     const double depths[] = {0.3, 0.5, 1, 3, 0};
     for (int k = 0; k < 5; ++k) {
@@ -185,8 +182,29 @@ Evaluation evaluate(const axc_params& fitted, const Truth& truth, const Observat
             }
             err.push_back(std::hypot(uv[0] - t.u, uv[1] - t.v));
         }
-        e.prediction.push_back({names[k], error_stats(err, failed)});
+        out.push_back({names[k], error_stats(err, failed)});
     }
+    return out;
+}
+
+}  // namespace
+
+Evaluation evaluate(const axc_params& fitted, const Truth& truth, const Observations& observations,
+                    const std::vector<Pose>& fitted_poses, const std::vector<bool>* fitted_used)
+{
+    const axc_model m = load_model(fitted);
+    Evaluation e;
+    e.principal_point_px = std::hypot(fitted.centre[0] - truth.lens.cx, fitted.centre[1] - truth.lens.cy);
+    e.distortion_curve_px = curve_error(m, truth.lens);
+    pose_errors(m, truth, observations, fitted_poses, fitted_used, e);
+    e.directions_85deg_px = directions_85deg_error(m, truth);
+    e.heldout_refit_px = heldout_error(
+        [im = intrinsics_from_params(fitted)](const double P[3], double uv[2]) { return project_point(im, P, uv); },
+        truth);
+    const TruthModel true_model(truth.lens);
+    e.heldout_refit_truth_px = heldout_error(
+        [&true_model](const double P[3], double uv[2]) { return true_model.project(P, false, uv); }, truth);
+    e.prediction = prediction_errors(m, truth);
     return e;
 }
 
