@@ -116,7 +116,9 @@ static int scan_radius(axc_model *m, float limit)
 
 static int init_sensor(axc_model *m, const axc_params *p)
 {
-    int err = convert(p->centre, m->centre, 8);
+    int err = convert(p->centre, m->centre, 2);
+    if (!err) err = convert(p->stretch, m->stretch, 4);
+    if (!err) err = convert(p->projective, m->projective, 2);
     if (err) return err;
     const float *S = m->stretch;
     const int affine = m->projective[0] == 0.0f && m->projective[1] == 0.0f;
