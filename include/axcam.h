@@ -58,9 +58,10 @@
  * ------------------------------------------------------------------------
  * axc_params holds what the parameter file holds, in float64, so a host can
  * write a calibration without loss. axc_model is what the device uses: float
- * copies plus precomputed values (inverse stretch, valid radius, starting-guess
- * table for projection). Build it with axc_model_init() or axc_model_load().
- * Treat both as plain data; never change an axc_model by hand.
+ * copies plus precomputed values (inverse stretch, valid radius, and private
+ * state that lets projection stop early). Build it with axc_model_init() or
+ * axc_model_load(). Treat both as plain data; never change an axc_model by
+ * hand.
  *
  * No function allocates memory, keeps global state or needs anything beyond
  * <math.h>'s sqrtf. Everything that can fail returns an int: AXC_OK (0) or a
@@ -194,36 +195,47 @@ AXC_API void axc_params_defaults(axc_params *params, uint32_t width,
                                  uint32_t height, double cx, double cy);
 
 /* ---- Model: the float form used for projection ------------------------ */
+/* The float form of one radial function, f or g. Private: it is part of
+   axc_model's solver state (below) and only axc_model_init() fills it. */
 typedef struct axc_radial {
-    int32_t kind;           /* AXC_RADIAL_* */
-    int32_t count;          /* POLY: number of Horner terms; TABLE: samples */
-    int32_t even_only;      /* POLY: 1 if value[] are coefficients of t^2 powers */
+    int32_t kind;
+    int32_t count;
+    int32_t even_only;
     int32_t reserved;
-    float   scale;          /* POLY: 1/rho_ref; TABLE: (count-1)/table_rho_max */
+    float   scale;
     float   value[AXC_RADIAL_MAX_VALUES];
 } axc_radial;
 
+/* The caller allocates an axc_model (plain data without pointers: static,
+   on the stack or inside a struct of its own) and axc_model_init() or
+   axc_model_load() fills all of it. The first block describes the camera
+   and may be read; the second is the projection solver's state, not part of
+   the API. Never write to either. */
 typedef struct axc_model {
-    uint32_t image_width;
+    /* ---- Public, read-only ---- */
+    uint32_t image_width;       /* as in axc_params */
     uint32_t image_height;
-    int32_t  sensor_kind;
+    int32_t  sensor_kind;       /* AXC_SENSOR_* */
     int32_t  central;           /* 1 if g == 0 */
-    float    centre[2];         /* as in axc_params */
+    float    centre[2];         /* the sensor transform, as in axc_params */
     float    stretch[4];
     float    projective[2];
-    float    stretch_inverse[4];
-    float    rho_ref;
-    float    rho_valid;         /* usable radius (see section 1) */
-    float    valid_distortion;  /* f(rho_valid) */
-    float    valid_shift;       /* g(rho_valid) */
-    float    axis_shift;        /* g(0) */
-    float    distortion_curvature; /* bound on |f''| over [0, rho_valid] */
-    float    shift_curvature;   /* bound on |2 g' + rho g''| over [0, rho_valid] */
-    float    guess_step;        /* w spacing of guess_rho (see project.c) */
+    float    stretch_inverse[4]; /* inverse of stretch, row-major */
+    float    rho_ref;           /* as in axc_params */
+    float    rho_valid;         /* valid radius (section 1), ideal-plane px */
+    float    valid_distortion;  /* f(rho_valid), px */
+    float    valid_shift;       /* g(rho_valid), m */
+    float    axis_shift;        /* g(0), m */
+
+    /* ---- Private: the projection solver's state. Not part of the API: do
+       not use these members; their meaning may change in any release. ---- */
+    float    distortion_curvature;
+    float    shift_curvature;
+    float    guess_step;
     float    guess_step_inverse;
     axc_radial distortion;
     axc_radial viewpoint_shift;
-    float    guess_rho[AXC_GUESS_SAMPLES]; /* central rho at w = i * guess_step */
+    float    guess_rho[AXC_GUESS_SAMPLES];
 } axc_model;
 
 /* Checks the parameters and derives the float model, in place. Error codes:

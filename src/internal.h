@@ -4,6 +4,18 @@
 
 #include "axcam.h"
 
+/* axc_model's private members (axcam.h), all set by axc_model_init:
+   - distortion, viewpoint_shift: f and g in float. axc_radial: kind
+     (AXC_RADIAL_*); count: POLY the number of Horner terms, TABLE the
+     samples; even_only: POLY, 1 if value[] are the coefficients of powers
+     of t^2; scale: POLY 1/rho_ref, TABLE (count - 1)/table_rho_max.
+   - distortion_curvature: bound on |f''| over [0, rho_valid];
+     shift_curvature: bound on |2 g' + rho g''| there (the solver's stopping
+     rule, axc__solve_radius).
+   - guess_rho[i]: the central radius at angle coordinate w = i guess_step
+     (axc__angle_coordinate), the solver's starting guess; guess_step_inverse
+     = 1 / guess_step. */
+
 /* Value of a radial function at rho and, if deriv is not NULL, d/d rho. */
 float axc__radial_eval(const axc_radial *r, float rho, float *deriv);
 
