@@ -38,6 +38,13 @@ extern "C" {
 
 #define AXC_MAX_GRID_LOG2 8
 
+/* Nodes along a side of n >= 1 pixels at spacing 2^grid_log2:
+   ceil((n - 1) / 2^grid_log2) + 1, the cols and rows above (ray tables) and
+   of a mesh map (section 4). A constant expression for constant arguments,
+   which it evaluates more than once. */
+#define AXC_GRID_NODES(n, grid_log2) \
+    ((((uint32_t)(n) - 1u + ((1u << (grid_log2)) - 1u)) >> (grid_log2)) + 1u)
+
 #define AXC_RAYS_FLOAT 1  /* node: float oz, dx, dy, dz (16 B); invalid: dz NaN */
 #define AXC_RAYS_Q15   2  /* node: int16 dx, dy, dz = round(32767 * unit dir),
                              int16 oz = round(oz / origin_scale) (8 B);
@@ -262,9 +269,35 @@ typedef struct axc_map {
     const uint16_t *frac;              /* FULL only; NULL for MESH */
 } axc_map;
 
-/* Bytes of buffer axc_map_build needs; 0 if invalid. */
+/* Bytes of buffer axc_map_build needs; 0 if invalid (a size of 0 or above
+   AXC_MAX_IMAGE_SIZE, an unknown kind, a grid_log2 the kind does not take, or
+   more bytes than size_t holds). */
 AXC_API size_t axc_map_size(int32_t kind, uint32_t width, uint32_t height,
                             uint32_t grid_log2);
+
+/* The same as a constant expression for constant arguments, for static
+   buffers (it evaluates its arguments more than once):
+       static uint32_t mesh[AXC_MAP_SIZE(AXC_MAP_MESH, 320, 240, 4) / 4];
+   (uint32_t for the 4-byte alignment axc_map_build needs; a MESH size is a
+   multiple of 4 bytes, a FULL one when width * height is even). */
+#define AXC_MAP_SIZE(kind, width, height, grid_log2)                          \
+    ((width) >= 1u && (width) <= AXC_MAX_IMAGE_SIZE && (height) >= 1u &&      \
+             (height) <= AXC_MAX_IMAGE_SIZE &&                                \
+             (uint64_t)(size_t)AXC_MAP_BYTES_(kind, width, height, grid_log2) \
+                 == AXC_MAP_BYTES_(kind, width, height, grid_log2)            \
+         ? (size_t)AXC_MAP_BYTES_(kind, width, height, grid_log2)             \
+         : (size_t)0)
+/* Private helper of AXC_MAP_SIZE: the bytes for valid sizes, in uint64_t
+   (0 for a bad kind or grid). */
+#define AXC_MAP_BYTES_(kind, width, height, grid_log2)                        \
+    ((kind) == AXC_MAP_FULL                                                   \
+         ? ((grid_log2) == 0u ? (uint64_t)(width) * (uint64_t)(height) * 6u   \
+                              : (uint64_t)0)                                  \
+     : (kind) == AXC_MAP_MESH && (grid_log2) >= 1u &&                         \
+             (grid_log2) <= AXC_MAX_GRID_LOG2                                 \
+         ? (uint64_t)AXC_GRID_NODES(width, grid_log2) *                       \
+               AXC_GRID_NODES(height, grid_log2) * 4u                         \
+         : (uint64_t)0)
 
 /* Builds a map of the view through the model into buffer (4-byte aligned):
    xy first, then frac. Only view rows [row_begin, row_end) are written

@@ -38,26 +38,9 @@ static inline int32_t round_i(float v)
     return h >= 0.0f ? (int32_t)h : floor_i(h);
 }
 
-static uint32_t node_count(uint32_t n, uint32_t g)
-{
-    return ((n - 1u) + (1u << g) - 1u) / (1u << g) + 1u; /* ceil((n-1)/2^g) + 1 */
-}
-
 size_t axc_map_size(int32_t kind, uint32_t width, uint32_t height, uint32_t grid_log2)
 {
-    if (width == 0u || width > AXC_MAX_IMAGE_SIZE || height == 0u || height > AXC_MAX_IMAGE_SIZE)
-        return 0;
-    uint64_t bytes;
-    if (kind == AXC_MAP_FULL) {
-        if (grid_log2 != 0u) return 0;
-        bytes = (uint64_t)width * height * 6u;
-    } else if (kind == AXC_MAP_MESH) {
-        if (grid_log2 < 1u || grid_log2 > AXC_MAX_GRID_LOG2) return 0;
-        bytes = (uint64_t)node_count(width, grid_log2) * node_count(height, grid_log2) * 4u;
-    } else {
-        return 0;
-    }
-    return bytes > (uint64_t)SIZE_MAX ? 0 : (size_t)bytes; /* 32-bit targets */
+    return AXC_MAP_SIZE(kind, width, height, grid_log2);
 }
 
 /* One coordinate of a FULL entry: xy and the fraction in 1/32 px. */
@@ -517,8 +500,8 @@ int axc_map_build(axc_map *map, const axc_model *model, const axc_view *view, in
         m.frac = frac;
         build_full(model, view, xy, frac, row_begin, row_end);
     } else {
-        m.cols = node_count(view->width, grid_log2);
-        m.rows = node_count(view->height, grid_log2);
+        m.cols = AXC_GRID_NODES(view->width, grid_log2);
+        m.rows = AXC_GRID_NODES(view->height, grid_log2);
         m.xy = xy;
         err = build_mesh(&m, model, view, xy, row_begin, row_end);
     }

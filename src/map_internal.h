@@ -114,8 +114,7 @@ static inline int axc__map_check(const axc_map *m)
         uint32_t g = m->grid_log2;
         if (g < 1 || g > AXC_MAX_GRID_LOG2 || m->frac_bits < 0 || m->frac_bits > 8)
             return AXC_E_BAD_MAP;
-        if (m->cols != ((m->width - 1 + (1u << g) - 1) >> g) + 1 ||
-            m->rows != ((m->height - 1 + (1u << g) - 1) >> g) + 1)
+        if (m->cols != AXC_GRID_NODES(m->width, g) || m->rows != AXC_GRID_NODES(m->height, g))
             return AXC_E_BAD_MAP;
         return AXC_OK;
     }

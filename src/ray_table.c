@@ -12,12 +12,6 @@ static size_t node_bytes(int32_t format)
          : (format == AXC_RAYS_Q15)   ? 4u * sizeof(int16_t) : 0u;
 }
 
-/* Nodes along one side: ceil((n - 1) / 2^g) + 1. */
-static uint32_t node_count(uint32_t n, uint32_t g)
-{
-    return ((n - 1u + ((1u << g) - 1u)) >> g) + 1u;
-}
-
 size_t axc_ray_table_size(uint32_t image_width, uint32_t image_height,
                           uint32_t grid_log2, int32_t format)
 {
@@ -25,8 +19,8 @@ size_t axc_ray_table_size(uint32_t image_width, uint32_t image_height,
     if (nb == 0u || grid_log2 > AXC_MAX_GRID_LOG2 || image_width < 1u ||
         image_height < 1u || image_width > AXC_MAX_IMAGE_SIZE || image_height > AXC_MAX_IMAGE_SIZE)
         return 0;
-    const size_t cols = node_count(image_width, grid_log2);
-    const size_t rows = node_count(image_height, grid_log2);
+    const size_t cols = AXC_GRID_NODES(image_width, grid_log2);
+    const size_t rows = AXC_GRID_NODES(image_height, grid_log2);
     /* 65536^2 nodes of 16 B overflow a 32-bit size_t */
     if (cols > (size_t)-1 / rows || cols * rows > (size_t)-1 / nb) return 0;
     return cols * rows * nb;
@@ -53,8 +47,8 @@ int axc_ray_table_build(axc_ray_table *table, const axc_model *model,
     t.image_width = model->image_width;
     t.image_height = model->image_height;
     t.grid_log2 = grid_log2;
-    t.cols = node_count(t.image_width, grid_log2);
-    t.rows = node_count(t.image_height, grid_log2);
+    t.cols = AXC_GRID_NODES(t.image_width, grid_log2);
+    t.rows = AXC_GRID_NODES(t.image_height, grid_log2);
     t.format = format;
     t.origin_scale = 0.0f;
     t.nodes = buffer;

@@ -86,6 +86,52 @@ static void test_sizes(void **state)
     assert_int_equal(axc_map_size(AXC_MAP_FULL, 10, 65536, 0), 0);
 }
 
+/* AXC_MAP_SIZE is a constant expression: it sizes static buffers and
+   initialises static data. */
+static uint32_t macro_sized_mesh[AXC_MAP_SIZE(AXC_MAP_MESH, 1920, 1080, 4) / 4u];
+static const size_t macro_constants[] = {
+    AXC_MAP_SIZE(AXC_MAP_FULL, 1920, 1080, 0), AXC_MAP_SIZE(AXC_MAP_MESH, 320, 240, 4),
+    AXC_MAP_SIZE(AXC_MAP_MESH, 1, 1, 8),       AXC_MAP_SIZE(AXC_MAP_MESH, 65535, 65535, 1),
+    AXC_MAP_SIZE(AXC_MAP_FULL, 65535, 65535, 0), AXC_MAP_SIZE(AXC_MAP_MESH, 10, 10, 9),
+    AXC_MAP_SIZE(3, 10, 10, 0)};
+
+/* AXC_MAP_SIZE equals axc_map_size over sizes around the grid steps and the
+   limits, every kind and grid (valid or not), at compile time and at run
+   time. */
+static void test_size_macro(void **state)
+{
+    (void)state;
+    assert_int_equal(sizeof macro_sized_mesh, axc_map_size(AXC_MAP_MESH, 1920, 1080, 4));
+    assert_int_equal(macro_constants[0], axc_map_size(AXC_MAP_FULL, 1920, 1080, 0));
+    assert_int_equal(macro_constants[1], axc_map_size(AXC_MAP_MESH, 320, 240, 4));
+    assert_int_equal(macro_constants[2], axc_map_size(AXC_MAP_MESH, 1, 1, 8));
+    assert_true(macro_constants[3] == axc_map_size(AXC_MAP_MESH, 65535, 65535, 1));
+    assert_true(macro_constants[4] == axc_map_size(AXC_MAP_FULL, 65535, 65535, 0));
+    assert_int_equal(macro_constants[5], axc_map_size(AXC_MAP_MESH, 10, 10, 9));
+    assert_int_equal(macro_constants[6], axc_map_size(3, 10, 10, 0));
+
+    static const uint32_t big[] = {0u,    63u,   64u,   65u,    255u,   256u,  257u, 1080u,
+                                   1920u, 4095u, 4097u, 32767u, 65534u, 65535u, 65536u,
+                                   100000u, 0xFFFFFFFFu};
+    static const uint32_t grids[] = {0u, 1u, 2u, 3u, 4u, 5u, 6u, 7u, 8u, 9u, 31u, 32u, 0xFFFFFFFFu};
+    const int32_t kinds[] = {-1, 0, AXC_MAP_FULL, AXC_MAP_MESH, 3};
+    const size_t nb = sizeof big / sizeof big[0], ng = sizeof grids / sizeof grids[0];
+    const size_t nk = sizeof kinds / sizeof kinds[0];
+    const size_t nw = 40u + nb; /* 1..40, then big[] */
+    long nonzero = 0;
+    for (size_t k = 0; k < nk; ++k)
+        for (size_t g = 0; g < ng; ++g)
+            for (size_t i = 0; i < nw; ++i)
+                for (size_t j = 0; j < nb + 3u; ++j) {
+                    const uint32_t w = i < 40u ? (uint32_t)i + 1u : big[i - 40u];
+                    const uint32_t h = j < 3u ? (uint32_t)j + 1u : big[j - 3u];
+                    const size_t size = axc_map_size(kinds[k], w, h, grids[g]);
+                    assert_true(AXC_MAP_SIZE(kinds[k], w, h, grids[g]) == size);
+                    nonzero += size != 0u;
+                }
+    assert_true(nonzero > 0);
+}
+
 /* Worst error of a map against the exact map; also checks that an entry is
    invalid exactly where the exact map fails, and that saturated entries
    (exact source beyond int16) sit at +-32767. */
@@ -420,7 +466,8 @@ static void test_errors(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_sizes),          cmocka_unit_test(test_full_accuracy),
+        cmocka_unit_test(test_sizes),          cmocka_unit_test(test_size_macro),
+        cmocka_unit_test(test_full_accuracy),
         cmocka_unit_test(test_full_saturation), cmocka_unit_test(test_mesh_accuracy),
         cmocka_unit_test(test_mesh_invalid),   cmocka_unit_test(test_row_ranges),
         cmocka_unit_test(test_errors),

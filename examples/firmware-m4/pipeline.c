@@ -5,8 +5,8 @@
 #include "axcam_map.h"
 
 static axc_model camera;
-/* mesh for 320x240 at 2^4: 21 x 16 nodes of 4 bytes */
-static uint32_t mesh_buffer[((VIEW_WIDTH + 15u) / 16u + 1u) * ((VIEW_HEIGHT + 15u) / 16u + 1u)];
+/* uint32_t: the 4-byte alignment axc_map_build needs */
+static uint32_t mesh_buffer[AXC_MAP_SIZE(AXC_MAP_MESH, VIEW_WIDTH, VIEW_HEIGHT, MESH_GRID_LOG2) / 4u];
 static uint8_t frame[MAX_FRAME_BYTES];
 static uint8_t view_frame[VIEW_WIDTH * VIEW_HEIGHT];
 
