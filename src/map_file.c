@@ -15,6 +15,7 @@
 #include <string.h>
 #include "map_internal.h"
 #include "internal.h"
+#include "le_bytes.h"
 
 #define MAP_MAJOR 1u
 #define MAP_MINOR 0u
@@ -23,20 +24,6 @@
 
 static const unsigned char map_magic[8] = {0x89, 'A', 'X', 'M', 0x0D, 0x0A, 0x1A, 0x0A};
 
-static uint32_t get_u16(const unsigned char *p) { return (uint32_t)p[0] | (uint32_t)p[1] << 8; }
-static uint32_t get_u32(const unsigned char *p)
-{
-    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
-}
-static void put_u16(unsigned char *p, uint32_t v)
-{
-    p[0] = (unsigned char)v;
-    p[1] = (unsigned char)(v >> 8);
-}
-static void put_u32(unsigned char *p, uint32_t v)
-{
-    for (int i = 0; i < 4; ++i) p[i] = (unsigned char)(v >> (8 * i));
-}
 
 static int little_endian(void)
 {
@@ -96,24 +83,24 @@ int axc_map_encode(const axc_map *map, void *buf, size_t capacity, size_t *size_
     if (capacity < size) return AXC_E_BUFFER_TOO_SMALL;
     unsigned char *p = (unsigned char *)buf;
     memcpy(p, map_magic, sizeof map_magic);
-    put_u16(p + 8, MAP_MAJOR);
-    put_u16(p + 10, MAP_MINOR);
-    put_u32(p + 12, (uint32_t)size);
-    put_u32(p + 16, (uint32_t)map->kind);
-    put_u32(p + 20, map->width);
-    put_u32(p + 24, map->height);
-    put_u32(p + 28, map->source_width);
-    put_u32(p + 32, map->source_height);
-    put_u32(p + 36, map->grid_log2);
-    put_u32(p + 40, map->cols);
-    put_u32(p + 44, map->rows);
-    put_u32(p + 48, (uint32_t)map->frac_bits);
-    put_u32(p + 52, 0u);
+    axc__put_u16(p + 8, MAP_MAJOR);
+    axc__put_u16(p + 10, MAP_MINOR);
+    axc__put_u32(p + 12, (uint32_t)size);
+    axc__put_u32(p + 16, (uint32_t)map->kind);
+    axc__put_u32(p + 20, map->width);
+    axc__put_u32(p + 24, map->height);
+    axc__put_u32(p + 28, map->source_width);
+    axc__put_u32(p + 32, map->source_height);
+    axc__put_u32(p + 36, map->grid_log2);
+    axc__put_u32(p + 40, map->cols);
+    axc__put_u32(p + 44, map->rows);
+    axc__put_u32(p + 48, (uint32_t)map->frac_bits);
+    axc__put_u32(p + 52, 0u);
     unsigned char *q = p + MAP_HEADER_SIZE;
-    for (size_t k = 0; k < 2 * n; ++k, q += 2) put_u16(q, (uint32_t)(uint16_t)map->xy[k]);
+    for (size_t k = 0; k < 2 * n; ++k, q += 2) axc__put_u16(q, (uint32_t)(uint16_t)map->xy[k]);
     if (map->kind == AXC_MAP_FULL)
-        for (size_t k = 0; k < n; ++k, q += 2) put_u16(q, map->frac[k]);
-    put_u32(q, axc_crc32(0, p, size - MAP_CRC_SIZE));
+        for (size_t k = 0; k < n; ++k, q += 2) axc__put_u16(q, map->frac[k]);
+    axc__put_u32(q, axc_crc32(0, p, size - MAP_CRC_SIZE));
     if (size_out) *size_out = size;
     return AXC_OK;
 }
@@ -123,23 +110,23 @@ static int decode(axc_map *m, const unsigned char *p, size_t size)
     if (size < sizeof map_magic) return AXC_E_TRUNCATED;
     if (memcmp(p, map_magic, sizeof map_magic) != 0) return AXC_E_BAD_MAGIC;
     if (size < MAP_HEADER_SIZE + MAP_CRC_SIZE) return AXC_E_TRUNCATED;
-    if (get_u16(p + 8) != MAP_MAJOR) return AXC_E_VERSION;
-    const uint32_t length = get_u32(p + 12);
+    if (axc__get_u16(p + 8) != MAP_MAJOR) return AXC_E_VERSION;
+    const uint32_t length = axc__get_u32(p + 12);
     if (length < MAP_HEADER_SIZE + MAP_CRC_SIZE) return AXC_E_BAD_MAP;
     if (size < length) return AXC_E_TRUNCATED;
     if (size > length) return AXC_E_TRAILING_DATA;
-    if (axc_crc32(0, p, length - MAP_CRC_SIZE) != get_u32(p + length - MAP_CRC_SIZE))
+    if (axc_crc32(0, p, length - MAP_CRC_SIZE) != axc__get_u32(p + length - MAP_CRC_SIZE))
         return AXC_E_CRC;
-    if (get_u32(p + 52) != 0u) return AXC_E_BAD_MAP;
-    m->kind = (int32_t)get_u32(p + 16);
-    m->width = get_u32(p + 20);
-    m->height = get_u32(p + 24);
-    m->source_width = get_u32(p + 28);
-    m->source_height = get_u32(p + 32);
-    m->grid_log2 = get_u32(p + 36);
-    m->cols = get_u32(p + 40);
-    m->rows = get_u32(p + 44);
-    m->frac_bits = (int32_t)get_u32(p + 48);
+    if (axc__get_u32(p + 52) != 0u) return AXC_E_BAD_MAP;
+    m->kind = (int32_t)axc__get_u32(p + 16);
+    m->width = axc__get_u32(p + 20);
+    m->height = axc__get_u32(p + 24);
+    m->source_width = axc__get_u32(p + 28);
+    m->source_height = axc__get_u32(p + 32);
+    m->grid_log2 = axc__get_u32(p + 36);
+    m->cols = axc__get_u32(p + 40);
+    m->rows = axc__get_u32(p + 44);
+    m->frac_bits = (int32_t)axc__get_u32(p + 48);
     /* axc__map_check wants the pointers; frac is only formed once the sizes
        are known to match the length (no pointer past the buffer). */
     m->xy = (const int16_t *)(const void *)(p + MAP_HEADER_SIZE);

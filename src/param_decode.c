@@ -3,12 +3,8 @@
    axc_model_init. */
 #include <string.h>
 #include "param_format.h"
+#include "le_bytes.h"
 
-static uint32_t get_u16(const unsigned char *p) { return (uint32_t)p[0] | (uint32_t)p[1] << 8; }
-static uint32_t get_u32(const unsigned char *p)
-{
-    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
-}
 /* Reads n float64 values, each checked finite and float-representable. */
 static int get_f64s(const unsigned char *p, double *out, int n)
 {
@@ -26,8 +22,8 @@ static int get_f64s(const unsigned char *p, double *out, int n)
 static int decode_radial(axc_radial_params *r, const unsigned char *b, uint32_t n)
 {
     if (n < 8) return AXC_E_BAD_RECORD;
-    const uint32_t word = get_u32(b + 4); /* ZERO: 0; POLY: power mask; TABLE: count */
-    r->kind = (int32_t)get_u32(b);
+    const uint32_t word = axc__get_u32(b + 4); /* ZERO: 0; POLY: power mask; TABLE: count */
+    r->kind = (int32_t)axc__get_u32(b);
     if (r->kind == AXC_RADIAL_ZERO) return (n == 8 && word == 0u) ? AXC_OK : AXC_E_BAD_RECORD;
     if (r->kind == AXC_RADIAL_POLY) {
         if (word == 0u || (word >> (AXC_POLY_MAX_DEGREE + 1)) != 0u) return AXC_E_BAD_RADIAL;
@@ -57,12 +53,12 @@ static int decode_record(axc_params *out, uint32_t type, const unsigned char *b,
     switch (type) {
     case REC_IMAGE:
         if (n != IMAGE_BODY) return AXC_E_BAD_RECORD;
-        out->image_width = get_u32(b);
-        out->image_height = get_u32(b + 4);
+        out->image_width = axc__get_u32(b);
+        out->image_height = axc__get_u32(b + 4);
         return AXC_OK;
     case REC_SENSOR: {
-        if (n != SENSOR_BODY || get_u32(b + 4) != 0u) return AXC_E_BAD_RECORD;
-        out->sensor_kind = (int32_t)get_u32(b);
+        if (n != SENSOR_BODY || axc__get_u32(b + 4) != 0u) return AXC_E_BAD_RECORD;
+        out->sensor_kind = (int32_t)axc__get_u32(b);
         int err = get_f64s(b + 8, out->centre, 2);
         if (!err) err = get_f64s(b + 24, out->stretch, 4);
         return err ? err : get_f64s(b + 56, out->projective, 2);
@@ -84,20 +80,20 @@ static int decode(axc_params *out, const unsigned char *p, size_t size)
     if (size < sizeof axc__magic) return AXC_E_TRUNCATED;
     if (memcmp(p, axc__magic, sizeof axc__magic) != 0) return AXC_E_BAD_MAGIC;
     if (size < HEADER_SIZE + CRC_SIZE) return AXC_E_TRUNCATED;
-    if (get_u16(p + 8) != FORMAT_MAJOR) return AXC_E_VERSION;
-    const uint32_t length = get_u32(p + 12);
+    if (axc__get_u16(p + 8) != FORMAT_MAJOR) return AXC_E_VERSION;
+    const uint32_t length = axc__get_u32(p + 12);
     if (length > AXC_FILE_MAX_SIZE) return AXC_E_OVERSIZED;
     if (length < HEADER_SIZE + CRC_SIZE) return AXC_E_BAD_RECORD;
     if (size < length) return AXC_E_TRUNCATED;
     if (size > length) return AXC_E_TRAILING_DATA;
-    if (axc_crc32(0, p, length - CRC_SIZE) != get_u32(p + length - CRC_SIZE))
+    if (axc_crc32(0, p, length - CRC_SIZE) != axc__get_u32(p + length - CRC_SIZE))
         return AXC_E_CRC;
 
     const uint32_t end = length - CRC_SIZE;
     for (uint32_t off = HEADER_SIZE; off < end;) {
         if (end - off < RECORD_HEADER_SIZE) return AXC_E_BAD_RECORD;
-        const uint32_t type = get_u16(p + off), flags = get_u16(p + off + 2);
-        const uint32_t n = get_u32(p + off + 4);
+        const uint32_t type = axc__get_u16(p + off), flags = axc__get_u16(p + off + 2);
+        const uint32_t n = axc__get_u32(p + off + 4);
         off += RECORD_HEADER_SIZE;
         if (n > end - off) return AXC_E_BAD_RECORD;
         if (type > 0u && type < REC_COUNT) {

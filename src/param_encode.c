@@ -2,12 +2,8 @@
    that axc_model_init accepts, so every file written also loads. */
 #include <string.h>
 #include "param_format.h"
+#include "le_bytes.h"
 
-static void put_u16(unsigned char *p, uint32_t v) { p[0] = (unsigned char)v; p[1] = (unsigned char)(v >> 8); }
-static void put_u32(unsigned char *p, uint32_t v)
-{
-    for (int i = 0; i < 4; ++i) p[i] = (unsigned char)(v >> (8 * i));
-}
 static void put_f64(unsigned char *p, double v)
 {
     uint64_t b;
@@ -26,19 +22,19 @@ static size_t radial_body_size(const axc_radial_params *r)
 
 static unsigned char *encode_radial(unsigned char *p, const axc_radial_params *r)
 {
-    put_u32(p, (uint32_t)r->kind);
+    axc__put_u32(p, (uint32_t)r->kind);
     if (r->kind == AXC_RADIAL_ZERO) {
-        put_u32(p + 4, 0);
+        axc__put_u32(p + 4, 0);
         return p + 8;
     }
     if (r->kind == AXC_RADIAL_POLY) {
-        put_u32(p + 4, r->power_mask);
+        axc__put_u32(p + 4, r->power_mask);
         p += 8;
         for (int k = 0; k <= AXC_POLY_MAX_DEGREE; ++k)
             if ((r->power_mask >> k) & 1u) { put_f64(p, r->value[k]); p += 8; }
         return p;
     }
-    put_u32(p + 4, (uint32_t)r->count);
+    axc__put_u32(p + 4, (uint32_t)r->count);
     put_f64(p + 8, r->table_rho_max);
     p += 16;
     for (int i = 0; i < r->count; ++i) { put_f64(p, r->value[i]); p += 8; }
@@ -59,9 +55,9 @@ size_t axc_params_encoded_size(const axc_params *p)
 
 static unsigned char *record(unsigned char *p, uint32_t type, size_t body)
 {
-    put_u16(p, type);
-    put_u16(p + 2, 0);
-    put_u32(p + 4, (uint32_t)body);
+    axc__put_u16(p, type);
+    axc__put_u16(p + 2, 0);
+    axc__put_u32(p + 4, (uint32_t)body);
     return p + RECORD_HEADER_SIZE;
 }
 
@@ -77,15 +73,15 @@ int axc_params_encode(const axc_params *params, void *buf, size_t capacity, size
 
     unsigned char *p = (unsigned char *)buf, *q = p + HEADER_SIZE;
     memcpy(p, axc__magic, sizeof axc__magic);
-    put_u16(p + 8, FORMAT_MAJOR);
-    put_u16(p + 10, FORMAT_MINOR);
-    put_u32(p + 12, (uint32_t)size);
+    axc__put_u16(p + 8, FORMAT_MAJOR);
+    axc__put_u16(p + 10, FORMAT_MINOR);
+    axc__put_u32(p + 12, (uint32_t)size);
     q = record(q, REC_IMAGE, IMAGE_BODY);
-    put_u32(q, params->image_width);
-    put_u32(q + 4, params->image_height);
+    axc__put_u32(q, params->image_width);
+    axc__put_u32(q + 4, params->image_height);
     q = record(q + IMAGE_BODY, REC_SENSOR, SENSOR_BODY);
-    put_u32(q, (uint32_t)params->sensor_kind);
-    put_u32(q + 4, 0);
+    axc__put_u32(q, (uint32_t)params->sensor_kind);
+    axc__put_u32(q + 4, 0);
     const double *sensor[3] = {params->centre, params->stretch, params->projective};
     const int sensor_n[3] = {2, 4, 2};
     q += 8;
@@ -100,7 +96,7 @@ int axc_params_encode(const axc_params *params, void *buf, size_t capacity, size
         q = record(q, REC_VIEWPOINT_SHIFT, radial_body_size(&params->viewpoint_shift));
         q = encode_radial(q, &params->viewpoint_shift);
     }
-    put_u32(q, axc_crc32(0, p, size - CRC_SIZE));
+    axc__put_u32(q, axc_crc32(0, p, size - CRC_SIZE));
     if (size_out) *size_out = size;
     return AXC_OK;
 }

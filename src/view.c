@@ -119,30 +119,19 @@ int axc__view_direction(const axc_view *view, float x, float y, float e[3])
 int axc__view_project(const axc_model *model, const axc_view *view, const float d[3],
                       float e_z, float source_pixel[2])
 {
-    float p[3];
+    float s; /* the scene point is d s */
     int err;
-    switch (view->depth_kind) {
-    case AXC_DEPTH_PLANE: {
+    if (view->depth_kind == AXC_DEPTH_PLANE) {
         if (!(e_z > 0.0f)) return AXC_E_OUT_OF_FOV; /* parallel to or behind the plane */
-        const float s = view->depth / e_z;
-        p[0] = d[0] * s;
-        p[1] = d[1] * s;
-        p[2] = d[2] * s;
-        err = axc_project(model, p, source_pixel, NULL);
-        break;
-    }
-    case AXC_DEPTH_SPHERE: {
-        const float s = view->depth / sqrtf(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-        p[0] = d[0] * s;
-        p[1] = d[1] * s;
-        p[2] = d[2] * s;
-        err = axc_project(model, p, source_pixel, NULL);
-        break;
-    }
-    default:
+        s = view->depth / e_z;
+    } else if (view->depth_kind == AXC_DEPTH_SPHERE) {
+        s = view->depth / sqrtf(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    } else { /* at infinity: the direction itself */
         err = axc_project_direction(model, d, source_pixel, NULL);
-        break;
+        return err == AXC_OK ? AXC_OK : AXC_E_OUT_OF_FOV;
     }
+    const float p[3] = {d[0] * s, d[1] * s, d[2] * s};
+    err = axc_project(model, p, source_pixel, NULL);
     /* Degenerate or overflowing scene points are not seen either. */
     return err == AXC_OK ? AXC_OK : AXC_E_OUT_OF_FOV;
 }
