@@ -154,18 +154,11 @@ static size_t points_body(unsigned char *b)
     return n;
 }
 
-int main(int argc, char **argv)
+/* The four fixtures as axc_params_encode writes them. */
+static void emit_fixtures(void)
 {
     file_image f;
     axc_params p;
-    unsigned char body[1024];
-    if (argc != 2) {
-        fprintf(stderr, "usage: %s OUTDIR\n", argv[0]);
-        return 2;
-    }
-    outdir = argv[1];
-
-    /* The four fixtures as axc_params_encode writes them. */
     for (int i = 0; i < FIXTURE_COUNT; ++i) {
         char name[64];
         fixture_params(i, &p);
@@ -174,158 +167,194 @@ int main(int argc, char **argv)
         snprintf(name, sizeof name, "fixture-%s", fixture_name(i));
         emit(name, &f, AXC_OK, AXC_OK);
     }
+}
 
-    /* Fixtures with an optional unknown record of points (type 0x7F01). */
-    {
-        const size_t n = points_body(body);
-        fixture_params(FIXTURE_NONCENTRAL185, &p);
-        from_params(&f, &p);
-        add_record(&f, 0x7F01, 1, body, n);
-        finish(&f);
-        emit("noncentral185-points", &f, AXC_OK, AXC_OK);
-        fixture_params(FIXTURE_TABLE, &p);
-        from_params(&f, &p);
-        add_record(&f, 0x7F01, 1, body, n);
-        add_record(&f, 0xFFFF, 1, NULL, 0); /* empty optional record */
-        finish(&f);
-        emit("table-points", &f, AXC_OK, AXC_OK);
+/* Fixtures with an optional unknown record of points (type 0x7F01). */
+static void emit_unknown_optional_records(void)
+{
+    file_image f;
+    axc_params p;
+    unsigned char body[1024];
+    const size_t n = points_body(body);
+    fixture_params(FIXTURE_NONCENTRAL185, &p);
+    from_params(&f, &p);
+    add_record(&f, 0x7F01, 1, body, n);
+    finish(&f);
+    emit("noncentral185-points", &f, AXC_OK, AXC_OK);
+    fixture_params(FIXTURE_TABLE, &p);
+    from_params(&f, &p);
+    add_record(&f, 0x7F01, 1, body, n);
+    add_record(&f, 0xFFFF, 1, NULL, 0); /* empty optional record */
+    finish(&f);
+    emit("table-points", &f, AXC_OK, AXC_OK);
+}
+
+/* Records in reverse order, a newer minor version, an explicit zero
+   viewpoint-shift record. */
+static void emit_order_and_versions(void)
+{
+    file_image f;
+    axc_params p;
+    unsigned char body[1024];
+    record_ref r[MAX_RECORDS];
+    file_image src;
+    fixture_params(FIXTURE_NONCENTRAL185, &p);
+    from_params(&src, &p);
+    const int count = split_records(&src, r);
+    begin(&f, 1, 3);
+    for (int i = count - 1; i >= 0; --i) add_record(&f, r[i].type, r[i].flags, r[i].body, r[i].n);
+    finish(&f);
+    emit("reversed-minor3", &f, AXC_OK, AXC_OK);
+
+    fixture_params(FIXTURE_CENTRAL6, &p);
+    from_params(&f, &p);
+    memset(body, 0, 8);
+    add_record(&f, 5, 0, body, 8);
+    finish(&f);
+    emit("explicit-zero-shift", &f, AXC_OK, AXC_OK);
+}
+
+/* Smallest table (2 samples) on a 1x1 image; polynomial with all 20
+   powers; table f with polynomial g; polynomial f with table g. */
+static void emit_radial_kinds(void)
+{
+    file_image f;
+    axc_params p;
+    axc_params_defaults(&p, 1, 1, 0.0, 0.0);
+    p.rho_ref = p.rho_max = 1.0;
+    p.distortion.kind = AXC_RADIAL_TABLE;
+    p.distortion.count = 2;
+    p.distortion.table_rho_max = 1.0;
+    p.distortion.value[0] = 2.0;
+    p.distortion.value[1] = 1.5;
+    from_params(&f, &p);
+    finish(&f);
+    emit("table2-1x1", &f, AXC_OK, AXC_OK);
+
+    axc_params_defaults(&p, 640, 480, 320.5, 239.5);
+    p.sensor_kind = AXC_SENSOR_AFFINE;
+    p.stretch[0] = 0.98; p.stretch[1] = 0.01; p.stretch[2] = -0.02; p.stretch[3] = 1.01;
+    p.rho_ref = p.rho_max = 400.0;
+    p.distortion.power_mask = 0xFFFFFu;
+    for (int k = 0; k <= AXC_POLY_MAX_DEGREE; ++k)
+        p.distortion.value[k] = (k == 0) ? 300.0 : ((k & 1) ? 1.0 : -1.0) * 40.0 / (k * k);
+    from_params(&f, &p);
+    finish(&f);
+    emit("poly-all-powers", &f, AXC_OK, AXC_OK);
+
+    fixture_params(FIXTURE_TABLE, &p);
+    memset(&p.viewpoint_shift, 0, sizeof p.viewpoint_shift);
+    p.viewpoint_shift.kind = AXC_RADIAL_POLY;
+    p.viewpoint_shift.power_mask = 0x6u;
+    p.viewpoint_shift.value[1] = -0.001;
+    p.viewpoint_shift.value[2] = 0.01;
+    from_params(&f, &p);
+    finish(&f);
+    emit("table-f-poly-g", &f, AXC_OK, AXC_OK);
+
+    axc_params t;
+    fixture_params(FIXTURE_TABLE, &t);
+    fixture_params(FIXTURE_CENTRAL6, &p);
+    p.viewpoint_shift = t.viewpoint_shift;
+    p.viewpoint_shift.table_rho_max = 900.0; /* shorter than rho_max */
+    from_params(&f, &p);
+    finish(&f);
+    emit("poly-f-table-g", &f, AXC_OK, AXC_OK);
+}
+
+/* Strong homography (close to the horizon limit), and tiny / subnormal
+   values: a g that is zero in float, coefficients below float's range. */
+static void emit_extreme_values(void)
+{
+    file_image f;
+    axc_params p;
+    fixture_params(FIXTURE_NONCENTRAL185, &p);
+    p.projective[0] = 5e-4;
+    p.projective[1] = -2.4e-4;
+    from_params(&f, &p);
+    finish(&f);
+    emit("homography-strong", &f, AXC_OK, AXC_OK);
+
+    fixture_params(FIXTURE_CENTRAL6, &p);
+    p.distortion.value[10] = 1e-300;
+    p.viewpoint_shift.kind = AXC_RADIAL_POLY;
+    p.viewpoint_shift.power_mask = 0x80001u;
+    p.viewpoint_shift.value[0] = 1e-45;
+    p.viewpoint_shift.value[19] = -4e-39;
+    from_params(&f, &p);
+    finish(&f);
+    emit("subnormal-values", &f, AXC_OK, AXC_OK);
+}
+
+/* Files the decoder accepts but axc_model_init rejects. */
+static void emit_model_rejections(void)
+{
+    file_image f;
+    axc_params p;
+    fixture_params(FIXTURE_CENTRAL6, &p);
+    from_params(&f, &p);
+    /* stretch (row-major) at header 16 + image record 16 + sensor record
+       header 8 + kind/reserved 8 + centre 16 = 64: [1 2; 2 4], det 0 */
+    put_f64(f.b + 64, 1.0);
+    put_f64(f.b + 72, 2.0);
+    put_f64(f.b + 80, 2.0);
+    put_f64(f.b + 88, 4.0);
+    put_u32(f.b + 12, (uint32_t)(f.n + 4));
+    put_u32(f.b + f.n, axc_crc32(0, f.b, f.n));
+    f.n += 4;
+    emit("singular-stretch", &f, AXC_OK, AXC_E_BAD_SENSOR);
+}
+
+/* Malformed files (decoder errors past the CRC check). */
+static void emit_decoder_errors(void)
+{
+    file_image f;
+    axc_params p;
+    unsigned char body[1024];
+    fixture_params(FIXTURE_OCAMCALIB, &p);
+    from_params(&f, &p);
+    memset(body, 0, 16);
+    add_record(&f, 0x0040, 0, body, 16); /* unknown, required */
+    finish(&f);
+    emit("unknown-required", &f, AXC_E_UNKNOWN_RECORD, 0);
+
+    record_ref r[MAX_RECORDS];
+    file_image src;
+    from_params(&src, &p);
+    const int count = split_records(&src, r);
+    begin(&f, 1, 0);
+    for (int i = 0; i < count; ++i) add_record(&f, r[i].type, r[i].flags, r[i].body, r[i].n);
+    add_record(&f, r[2].type, 0, r[2].body, r[2].n);
+    finish(&f);
+    emit("duplicate-radii", &f, AXC_E_DUPLICATE_RECORD, 0);
+
+    begin(&f, 1, 0);
+    for (int i = 0; i < count; ++i)
+        if (r[i].type != 3) add_record(&f, r[i].type, r[i].flags, r[i].body, r[i].n);
+    finish(&f);
+    emit("missing-radii", &f, AXC_E_MISSING_RECORD, 0);
+
+    fixture_params(FIXTURE_TABLE, &p);
+    from_params(&f, &p);
+    finish(&f);
+    f.b[f.n - 1] ^= 0x5A;
+    emit("bad-crc", &f, AXC_E_CRC, 0);
+}
+
+int main(int argc, char **argv)
+{
+    if (argc != 2) {
+        fprintf(stderr, "usage: %s OUTDIR\n", argv[0]);
+        return 2;
     }
-
-    /* Records in reverse order, a newer minor version, an explicit zero
-       viewpoint-shift record. */
-    {
-        record_ref r[MAX_RECORDS];
-        file_image src;
-        fixture_params(FIXTURE_NONCENTRAL185, &p);
-        from_params(&src, &p);
-        const int count = split_records(&src, r);
-        begin(&f, 1, 3);
-        for (int i = count - 1; i >= 0; --i) add_record(&f, r[i].type, r[i].flags, r[i].body, r[i].n);
-        finish(&f);
-        emit("reversed-minor3", &f, AXC_OK, AXC_OK);
-
-        fixture_params(FIXTURE_CENTRAL6, &p);
-        from_params(&f, &p);
-        memset(body, 0, 8);
-        add_record(&f, 5, 0, body, 8);
-        finish(&f);
-        emit("explicit-zero-shift", &f, AXC_OK, AXC_OK);
-    }
-
-    /* Smallest table (2 samples) on a 1x1 image; polynomial with all 20
-       powers; table f with polynomial g; polynomial f with table g. */
-    {
-        axc_params_defaults(&p, 1, 1, 0.0, 0.0);
-        p.rho_ref = p.rho_max = 1.0;
-        p.distortion.kind = AXC_RADIAL_TABLE;
-        p.distortion.count = 2;
-        p.distortion.table_rho_max = 1.0;
-        p.distortion.value[0] = 2.0;
-        p.distortion.value[1] = 1.5;
-        from_params(&f, &p);
-        finish(&f);
-        emit("table2-1x1", &f, AXC_OK, AXC_OK);
-
-        axc_params_defaults(&p, 640, 480, 320.5, 239.5);
-        p.sensor_kind = AXC_SENSOR_AFFINE;
-        p.stretch[0] = 0.98; p.stretch[1] = 0.01; p.stretch[2] = -0.02; p.stretch[3] = 1.01;
-        p.rho_ref = p.rho_max = 400.0;
-        p.distortion.power_mask = 0xFFFFFu;
-        for (int k = 0; k <= AXC_POLY_MAX_DEGREE; ++k)
-            p.distortion.value[k] = (k == 0) ? 300.0 : ((k & 1) ? 1.0 : -1.0) * 40.0 / (k * k);
-        from_params(&f, &p);
-        finish(&f);
-        emit("poly-all-powers", &f, AXC_OK, AXC_OK);
-
-        fixture_params(FIXTURE_TABLE, &p);
-        memset(&p.viewpoint_shift, 0, sizeof p.viewpoint_shift);
-        p.viewpoint_shift.kind = AXC_RADIAL_POLY;
-        p.viewpoint_shift.power_mask = 0x6u;
-        p.viewpoint_shift.value[1] = -0.001;
-        p.viewpoint_shift.value[2] = 0.01;
-        from_params(&f, &p);
-        finish(&f);
-        emit("table-f-poly-g", &f, AXC_OK, AXC_OK);
-
-        axc_params t;
-        fixture_params(FIXTURE_TABLE, &t);
-        fixture_params(FIXTURE_CENTRAL6, &p);
-        p.viewpoint_shift = t.viewpoint_shift;
-        p.viewpoint_shift.table_rho_max = 900.0; /* shorter than rho_max */
-        from_params(&f, &p);
-        finish(&f);
-        emit("poly-f-table-g", &f, AXC_OK, AXC_OK);
-    }
-
-    /* Strong homography (close to the horizon limit), and tiny / subnormal
-       values: a g that is zero in float, coefficients below float's range. */
-    {
-        fixture_params(FIXTURE_NONCENTRAL185, &p);
-        p.projective[0] = 5e-4;
-        p.projective[1] = -2.4e-4;
-        from_params(&f, &p);
-        finish(&f);
-        emit("homography-strong", &f, AXC_OK, AXC_OK);
-
-        fixture_params(FIXTURE_CENTRAL6, &p);
-        p.distortion.value[10] = 1e-300;
-        p.viewpoint_shift.kind = AXC_RADIAL_POLY;
-        p.viewpoint_shift.power_mask = 0x80001u;
-        p.viewpoint_shift.value[0] = 1e-45;
-        p.viewpoint_shift.value[19] = -4e-39;
-        from_params(&f, &p);
-        finish(&f);
-        emit("subnormal-values", &f, AXC_OK, AXC_OK);
-    }
-
-    /* Files the decoder accepts but axc_model_init rejects. */
-    {
-        fixture_params(FIXTURE_CENTRAL6, &p);
-        from_params(&f, &p);
-        /* stretch (row-major) at header 16 + image record 16 + sensor record
-           header 8 + kind/reserved 8 + centre 16 = 64: [1 2; 2 4], det 0 */
-        put_f64(f.b + 64, 1.0);
-        put_f64(f.b + 72, 2.0);
-        put_f64(f.b + 80, 2.0);
-        put_f64(f.b + 88, 4.0);
-        put_u32(f.b + 12, (uint32_t)(f.n + 4));
-        put_u32(f.b + f.n, axc_crc32(0, f.b, f.n));
-        f.n += 4;
-        emit("singular-stretch", &f, AXC_OK, AXC_E_BAD_SENSOR);
-    }
-
-    /* Malformed files (decoder errors past the CRC check). */
-    {
-        fixture_params(FIXTURE_OCAMCALIB, &p);
-        from_params(&f, &p);
-        memset(body, 0, 16);
-        add_record(&f, 0x0040, 0, body, 16); /* unknown, required */
-        finish(&f);
-        emit("unknown-required", &f, AXC_E_UNKNOWN_RECORD, 0);
-
-        record_ref r[MAX_RECORDS];
-        file_image src;
-        from_params(&src, &p);
-        const int count = split_records(&src, r);
-        begin(&f, 1, 0);
-        for (int i = 0; i < count; ++i) add_record(&f, r[i].type, r[i].flags, r[i].body, r[i].n);
-        add_record(&f, r[2].type, 0, r[2].body, r[2].n);
-        finish(&f);
-        emit("duplicate-radii", &f, AXC_E_DUPLICATE_RECORD, 0);
-
-        begin(&f, 1, 0);
-        for (int i = 0; i < count; ++i)
-            if (r[i].type != 3) add_record(&f, r[i].type, r[i].flags, r[i].body, r[i].n);
-        finish(&f);
-        emit("missing-radii", &f, AXC_E_MISSING_RECORD, 0);
-
-        fixture_params(FIXTURE_TABLE, &p);
-        from_params(&f, &p);
-        finish(&f);
-        f.b[f.n - 1] ^= 0x5A;
-        emit("bad-crc", &f, AXC_E_CRC, 0);
-    }
-
+    outdir = argv[1];
+    emit_fixtures();
+    emit_unknown_optional_records();
+    emit_order_and_versions();
+    emit_radial_kinds();
+    emit_extreme_values();
+    emit_model_rejections();
+    emit_decoder_errors();
     if (failures) fprintf(stderr, "make_corpus: %d seed(s) with unexpected results\n", failures);
     return failures ? 1 : 0;
 }
