@@ -417,14 +417,102 @@ static void cm_print_test_error(const char *name, const char *message)
     print_error("[  ERROR   ] %s\n", name);
 }
 
+/* Totals of a group run. */
+typedef struct cm_totals {
+    size_t executed, passed, failed, errors, skipped;
+} cm_totals;
+
+/* One test with its own setup and teardown; *fixture_rc is non-zero when one
+ * of them failed (the status is then CM_TEST_ERROR). */
+static enum cm_status cm_run_test(const struct CMUnitTest *t, void *group_state, int *fixture_rc)
+{
+    void *state = NULL;
+    enum cm_status st = CM_TEST_NOT_STARTED;
+    int rc = 0;
+
+    if (group_state != NULL) {
+        state = group_state;
+    } else if (t->initial_state != NULL) {
+        state = t->initial_state;
+    }
+    if (t->setup_func != NULL) {
+        rc = cm_run_one(NULL, t->setup_func, &state);
+        if (rc != 0) {
+            st = CM_TEST_ERROR;
+            cm_print_error("Test setup failed");
+        }
+    }
+    if (rc == 0) {
+        if (cm_run_one(t->test_func, NULL, &state) == 0) {
+            st = CM_TEST_PASSED;
+        } else if (cm_skip_flag) {
+            st = CM_TEST_SKIPPED;
+            cm_skip_flag = 0;
+        } else {
+            st = CM_TEST_FAILED;
+        }
+    }
+    if (rc == 0 && t->teardown_func != NULL) {
+        rc = cm_run_one(NULL, t->teardown_func, &state);
+        if (rc != 0) {
+            st = CM_TEST_ERROR;
+            cm_print_error("Test teardown failed");
+        }
+    }
+    *fixture_rc = rc;
+    return st;
+}
+
+/* The result line of one test, counted in *n. */
+static void cm_report_test(const char *name, enum cm_status st, int fixture_rc, cm_totals *n)
+{
+    n->executed++;
+    if (fixture_rc != 0) {
+        print_error("Could not run test: %s\n", cm_msg);
+        print_error("[  ERROR   ] %s\n", name);
+        n->errors++;
+        return;
+    }
+    switch (st) {
+    case CM_TEST_PASSED:
+        print_message("[       OK ] %s\n", name);
+        n->passed++;
+        break;
+    case CM_TEST_SKIPPED:
+        print_message("[  SKIPPED ] %s\n", name);
+        n->skipped++;
+        break;
+    case CM_TEST_FAILED:
+        print_error("[  ERROR   ] --- %s\n", cm_msg);
+        print_message("[  FAILED  ] %s\n", name);
+        n->failed++;
+        break;
+    default:
+        cm_print_test_error(name, "Internal cmocka error");
+        n->errors++;
+        break;
+    }
+}
+
+/* The names of the tests that ended with status st. */
+static void cm_list_tests(const struct CMUnitTest *const tests, const unsigned char *status,
+                          size_t executed, enum cm_status st, const char *label)
+{
+    size_t i;
+    for (i = 0; status != NULL && i < executed; i++) {
+        if (status[i] == st) {
+            print_error("[  %s ] %s\n", label, tests[i].name);
+        }
+    }
+}
+
 int _cmocka_run_group_tests(const char *group_name, const struct CMUnitTest *const tests,
                             const size_t num_tests, CMFixtureFunction group_setup,
                             CMFixtureFunction group_teardown)
 {
     unsigned char *status = NULL;
     void *group_state = NULL;
-    size_t total_executed = 0, total_passed = 0, total_failed = 0;
-    size_t total_errors = 0, total_skipped = 0;
+    cm_totals n = {0, 0, 0, 0, 0};
     size_t i;
     int rc = 0;
 
@@ -441,71 +529,11 @@ int _cmocka_run_group_tests(const char *group_name, const struct CMUnitTest *con
 
     if (rc == 0) {
         for (i = 0; i < num_tests; i++) {
-            const struct CMUnitTest *t = &tests[i];
-            void *state = NULL;
-            enum cm_status st = CM_TEST_NOT_STARTED;
-
-            print_message("[ RUN      ] %s\n", t->name);
+            int fixture_rc;
+            print_message("[ RUN      ] %s\n", tests[i].name);
             cm_msg_clear();
-
-            if (group_state != NULL) {
-                state = group_state;
-            } else if (t->initial_state != NULL) {
-                state = t->initial_state;
-            }
-
-            rc = 0;
-            if (t->setup_func != NULL) {
-                rc = cm_run_one(NULL, t->setup_func, &state);
-                if (rc != 0) {
-                    st = CM_TEST_ERROR;
-                    cm_print_error("Test setup failed");
-                }
-            }
-            if (rc == 0) {
-                if (cm_run_one(t->test_func, NULL, &state) == 0) {
-                    st = CM_TEST_PASSED;
-                } else if (cm_skip_flag) {
-                    st = CM_TEST_SKIPPED;
-                    cm_skip_flag = 0;
-                } else {
-                    st = CM_TEST_FAILED;
-                }
-            }
-            if (rc == 0 && t->teardown_func != NULL) {
-                rc = cm_run_one(NULL, t->teardown_func, &state);
-                if (rc != 0) {
-                    st = CM_TEST_ERROR;
-                    cm_print_error("Test teardown failed");
-                }
-            }
-            total_executed++;
-
-            if (rc == 0) {
-                switch (st) {
-                case CM_TEST_PASSED:
-                    print_message("[       OK ] %s\n", t->name);
-                    total_passed++;
-                    break;
-                case CM_TEST_SKIPPED:
-                    print_message("[  SKIPPED ] %s\n", t->name);
-                    total_skipped++;
-                    break;
-                case CM_TEST_FAILED:
-                    print_error("[  ERROR   ] --- %s\n", cm_msg);
-                    print_message("[  FAILED  ] %s\n", t->name);
-                    total_failed++;
-                    break;
-                default:
-                    cm_print_test_error(t->name, "Internal cmocka error");
-                    total_errors++;
-                    break;
-                }
-            } else {
-                print_error("Could not run test: %s\n", cm_msg);
-                print_error("[  ERROR   ] %s\n", t->name);
-                total_errors++;
-            }
+            const enum cm_status st = cm_run_test(&tests[i], group_state, &fixture_rc);
+            cm_report_test(tests[i].name, st, fixture_rc, &n);
             if (status != NULL) {
                 status[i] = (unsigned char)st;
             }
@@ -515,7 +543,7 @@ int _cmocka_run_group_tests(const char *group_name, const struct CMUnitTest *con
             print_error("[  ERROR   ] --- %s\n", cm_msg);
         }
         cm_print_test_error(group_name, "[  FAILED  ] GROUP SETUP");
-        total_errors++;
+        n.errors++;
     }
 
     if (group_teardown != NULL) {
@@ -525,28 +553,20 @@ int _cmocka_run_group_tests(const char *group_name, const struct CMUnitTest *con
         }
     }
 
-    print_message("[==========] %lu test(s) run.\n", (unsigned long)total_executed);
-    print_error("[  PASSED  ] %lu test(s).\n", (unsigned long)total_passed);
-    if (total_skipped != 0u) {
-        print_error("[  SKIPPED ] %lu test(s), listed below:\n", (unsigned long)total_skipped);
-        for (i = 0; status != NULL && i < total_executed; i++) {
-            if (status[i] == CM_TEST_SKIPPED) {
-                print_error("[  SKIPPED ] %s\n", tests[i].name);
-            }
-        }
-        print_error("\n %lu SKIPPED TEST(S)\n", (unsigned long)total_skipped);
+    print_message("[==========] %lu test(s) run.\n", (unsigned long)n.executed);
+    print_error("[  PASSED  ] %lu test(s).\n", (unsigned long)n.passed);
+    if (n.skipped != 0u) {
+        print_error("[  SKIPPED ] %lu test(s), listed below:\n", (unsigned long)n.skipped);
+        cm_list_tests(tests, status, n.executed, CM_TEST_SKIPPED, "SKIPPED");
+        print_error("\n %lu SKIPPED TEST(S)\n", (unsigned long)n.skipped);
     }
-    if (total_failed != 0u) {
-        print_error("[  FAILED  ] %lu test(s), listed below:\n", (unsigned long)total_failed);
-        for (i = 0; status != NULL && i < total_executed; i++) {
-            if (status[i] == CM_TEST_FAILED) {
-                print_error("[  FAILED  ] %s\n", tests[i].name);
-            }
-        }
-        print_error("\n %lu FAILED TEST(S)\n", (unsigned long)(total_failed + total_errors));
+    if (n.failed != 0u) {
+        print_error("[  FAILED  ] %lu test(s), listed below:\n", (unsigned long)n.failed);
+        cm_list_tests(tests, status, n.executed, CM_TEST_FAILED, "FAILED ");
+        print_error("\n %lu FAILED TEST(S)\n", (unsigned long)(n.failed + n.errors));
     }
 
     free(status);
     cm_msg_clear();
-    return (int)(total_failed + total_errors);
+    return (int)(n.failed + n.errors);
 }
