@@ -115,7 +115,7 @@ struct SpatialCost {
 
 // The intrinsics block has one of these sizes (AutoDiffCostFunction needs it
 // at compile time); entries past IntrinsicLayout::size() are held constant.
-constexpr int kBlockSizes[] = {10, 16, 25};
+constexpr int kBlockSizes[] = {10, 16, kMaxIntrinsics};
 
 int block_size_for(int n)
 {
@@ -133,11 +133,9 @@ ceres::CostFunction* autodiff(const Cost& cost)
 template <typename Cost>
 ceres::CostFunction* make_cost(int block_size, const Cost& cost)
 {
-    switch (block_size) {
-    case 10: return autodiff<10>(cost);
-    case 16: return autodiff<16>(cost);
-    default: return autodiff<25>(cost);
-    }
+    if (block_size == kBlockSizes[0]) return autodiff<kBlockSizes[0]>(cost);
+    if (block_size == kBlockSizes[1]) return autodiff<kBlockSizes[1]>(cost);
+    return autodiff<kBlockSizes[2]>(cost);
 }
 
 IntrinsicLayout layout_for(const CalibrationOptions& o)

@@ -11,8 +11,7 @@ namespace axcam {
 
 namespace {
 
-constexpr int kMaxParams = 25;  // the largest intrinsics block of calibrate()
-using Jet = ceres::Jet<double, kMaxParams>;
+using Jet = ceres::Jet<double, kMaxIntrinsics>;
 
 }  // namespace
 
@@ -20,8 +19,8 @@ bool projection_jacobian(const IntrinsicLayout& layout, const std::vector<double
                          const double P[3], bool direction, std::vector<double>& J)
 {
     const size_t n = x.size();
-    if (n == 0 || n > (size_t)kMaxParams) return false;
-    std::vector<Jet> xj(kMaxParams, Jet(0.0));
+    if (n == 0 || n > (size_t)kMaxIntrinsics) return false;
+    std::vector<Jet> xj(kMaxIntrinsics, Jet(0.0));
     for (size_t k = 0; k < n; ++k) xj[k] = Jet(x[k], (int)k);
     const Intrinsics<Jet> m = layout.unpack(xj.data(), rho_valid);
     const Jet Pj[3] = {Jet(P[0]), Jet(P[1]), Jet(P[2])};

@@ -21,7 +21,7 @@ namespace axcam {
 
 // d pixel / d intrinsics at P (camera frame, m; with direction = true the
 // direction P): J, 2 x x.size() row-major. False if P does not project or
-// there are more parameters than calibrate() uses (25).
+// there are more than kMaxIntrinsics parameters.
 bool projection_jacobian(const IntrinsicLayout& layout, const std::vector<double>& x, double rho_valid,
                          const double P[3], bool direction, std::vector<double>& J);
 

@@ -291,4 +291,9 @@ private:
     }
 };
 
+// The most free intrinsics of a layout calibrate() builds: the homography
+// sensor's 6, every even distortion power and every even shift power up to
+// AXC_POLY_MAX_DEGREE. Its largest intrinsics block; uncertainty's Jet size.
+constexpr int kMaxIntrinsics = 6 + (AXC_POLY_MAX_DEGREE / 2 + 1) + AXC_POLY_MAX_DEGREE / 2;
+
 }  // namespace axcam
