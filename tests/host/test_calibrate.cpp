@@ -339,7 +339,7 @@ void test_spatial_cost(void**)
     const axc_params p = truth();
     const Observations obs = synthesize(p, 20, 0.0, 3);
     CalibrationOptions o;
-    o.cost = "spatial";
+    o.cost = CostKind::spatial;
     const CalibrationResult fit = calibrate(obs, o);
     const Recovery r = compare(p, fit, obs);
     report("spatial cost, noise 0", fit, r, corner_count(obs));
@@ -372,14 +372,15 @@ void test_outliers_and_other_models(void**)
     check_below("held-out worst error (px)", r.worst_px, 0.01);
     assert_true(fit.warnings.back().find("40 corners") == 0);
 
-    for (const char* model : {"ocam", "central"}) {
+    for (const ModelKind model : {ModelKind::ocam, ModelKind::central}) {
         CalibrationOptions m;
         m.model = model;
         const CalibrationResult f = calibrate(synthesize(p, 20, 0.0, 1), m);
         axc_model rt;
         assert_int_equal(axc_model_init(&rt, &f.params), AXC_OK);
         assert_int_equal(f.params.viewpoint_shift.kind, AXC_RADIAL_ZERO);
-        std::printf("  model %-8s: %zu intrinsics, rms %.3f px\n", model, f.parameter_names.size(), f.rms_px);
+        std::printf("  model %-8s: %zu intrinsics, rms %.3f px\n", to_string(model), f.parameter_names.size(),
+                    f.rms_px);
         check_below("rms (px)", f.rms_px, 2.0);
     }
 }
@@ -418,7 +419,7 @@ void test_unusable_input(void**)
     for (size_t j = 1; j < bad_views.views.size(); ++j) bad_views.views[j].corners.resize(5);
     expect_throw<std::runtime_error>("one usable view", [&] { calibrate(bad_views, o); });
     CalibrationOptions wrong;
-    wrong.model = "pinhole";
+    wrong.model = static_cast<ModelKind>(7);  // no such model
     expect_throw<std::invalid_argument>("bad model", [&] { calibrate(good, wrong); });
 }
 

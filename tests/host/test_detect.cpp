@@ -120,23 +120,23 @@ void test_real_images(void**)
     assert_string_equal(d.observations.views[0].name.c_str(), "Fisheye2_1");
 
     // No mislabelled corner: a wrong label costs a whole square (~20-60 px).
-    const char* models[] = {"noncentral", "central", "ocam"};
+    const ModelKind models[] = {ModelKind::noncentral, ModelKind::central, ModelKind::ocam};
     double rms[3] = {0, 0, 0};
     std::vector<Pose> start;
     for (int k = 0; k < 3; ++k) {
         CalibrationOptions o;
         o.model = models[k];
-        if (o.model == "noncentral") o.shift_params = 2;
+        if (o.model == ModelKind::noncentral) o.shift_params = 2;
         const CalibrationResult r = calibrate(d.observations, o);
         const Residuals res = residuals(intrinsics_from_params(r.params), d.observations, r.poses);
         std::printf("  %-10s rms %.3f px, worst view %.3f px, largest corner residual %.3f px (%s)\n",
-                    models[k], r.rms_px, res.worst_view_rms, res.max_px, res.worst.c_str());
+                    to_string(models[k]), r.rms_px, res.worst_view_rms, res.max_px, res.worst.c_str());
         for (bool u : r.view_used) assert_true(u);
         assert_int_equal(res.failed, 0);
         assert_true(res.worst_view_rms < 0.5);
         assert_true(res.max_px < 1.5);
         rms[k] = r.rms_px;
-        if (o.model == "central") start = r.poses;
+        if (o.model == ModelKind::central) start = r.poses;
     }
 
     // OCamCalib's calibration of this camera, poses refitted on our corners.

@@ -36,7 +36,7 @@ struct Fit {
     Evaluation eval;
 };
 
-Fit fit(const SynthResult& s, const std::string& model, int dist, int shift, const std::string& sensor = "homography")
+Fit fit(const SynthResult& s, ModelKind model, int dist, int shift, SensorKind sensor = SensorKind::homography)
 {
     CalibrationOptions o;
     o.model = model;
@@ -47,7 +47,7 @@ Fit fit(const SynthResult& s, const std::string& model, int dist, int shift, con
     f.eval = evaluate(f.result.params, s.truth, s.observations, f.result.poses);
     std::printf("  %-10s %d+%d: rms %.3f px, principal point %.3f px, true corners %.3f / %.3f px, "
                 "directions <= 85 deg %.3f / %.3f px, 0.3 m %.3f px, held-out %.3f px (true lens %.3f)\n",
-                model.c_str(), dist, shift, f.result.rms_px, f.eval.principal_point_px,
+                to_string(model), dist, shift, f.result.rms_px, f.eval.principal_point_px,
                 f.eval.true_pose_px.mean, f.eval.true_pose_px.max, f.eval.directions_85deg_px.mean,
                 f.eval.directions_85deg_px.max, f.eval.prediction[0].error_px.mean, f.eval.heldout_refit_px.mean,
                 f.eval.heldout_refit_truth_px.mean);
@@ -69,7 +69,7 @@ SynthResult session(uint64_t seed)
 void test_noncentral_recovers_truth(void**)
 {
     const SynthResult s = session(1);
-    const Fit nc = fit(s, "noncentral", 6, 2);
+    const Fit nc = fit(s, ModelKind::noncentral, 6, 2);
     assert_true(nc.result.rms_px < 0.45);  // noise alone: 0.3 * sqrt(2) = 0.42 px
     assert_true(nc.eval.principal_point_px < 0.3);
     assert_true(nc.eval.true_pose_px.mean < 0.25);
@@ -88,8 +88,8 @@ void test_ten_seeds(void**)
     for (uint64_t seed = 1; seed <= (kSanitizerBuild ? 3u : 10u); ++seed) {
         std::printf("  seed %d\n", int(seed));
         const SynthResult s = session(seed);
-        const Fit nc = fit(s, "noncentral", 6, 2);
-        const Fit c6 = fit(s, "central", 6, 0);
+        const Fit nc = fit(s, ModelKind::noncentral, 6, 2);
+        const Fit c6 = fit(s, ModelKind::central, 6, 0);
         assert_true(nc.eval.true_pose_px.mean < 0.45);
         assert_true(nc.eval.true_pose_px.max < 1.0);
         assert_true(c6.eval.true_pose_px.mean > 10 * nc.eval.true_pose_px.mean);
@@ -101,9 +101,9 @@ void test_ten_seeds(void**)
 void test_central_models_show_their_bias(void**)
 {
     const SynthResult s = session(1);
-    const Fit nc = fit(s, "noncentral", 6, 2);
-    const Fit c6 = fit(s, "central", 6, 0);
-    const Fit oc = fit(s, "ocam", 4, 0);
+    const Fit nc = fit(s, ModelKind::noncentral, 6, 2);
+    const Fit c6 = fit(s, ModelKind::central, 6, 0);
+    const Fit oc = fit(s, ModelKind::ocam, 4, 0);
     assert_true(c6.result.rms_px < 1.5 * nc.result.rms_px);
     assert_true(c6.eval.true_pose_px.mean > 10 * nc.eval.true_pose_px.mean);
     assert_true(oc.eval.true_pose_px.mean > 10 * nc.eval.true_pose_px.mean);
@@ -119,9 +119,9 @@ void test_central_models_show_their_bias(void**)
 void test_heldout_views(void**)
 {
     const SynthResult s = session(1);
-    const Fit nc = fit(s, "noncentral", 6, 2);
-    const Fit nc7 = fit(s, "noncentral", 7, 2, "affine");
-    const Fit c6 = fit(s, "central", 6, 0);
+    const Fit nc = fit(s, ModelKind::noncentral, 6, 2);
+    const Fit nc7 = fit(s, ModelKind::noncentral, 7, 2, SensorKind::affine);
+    const Fit c6 = fit(s, ModelKind::central, 6, 0);
     const double floor_px = nc.eval.heldout_refit_truth_px.mean;
     assert_true(floor_px > 0.03 && floor_px < 0.08);
     assert_int_equal(nc.eval.heldout_refit_px.failed, 0);
@@ -138,8 +138,8 @@ void test_shift_terms_harmless_on_central_lens(void**)
     o.lens = "fisheye185-central";
     o.seed = 1;
     const SynthResult s = synthesize(o);
-    const Fit nc = fit(s, "noncentral", 6, 2);
-    const Fit c6 = fit(s, "central", 6, 0);
+    const Fit nc = fit(s, ModelKind::noncentral, 6, 2);
+    const Fit c6 = fit(s, ModelKind::central, 6, 0);
     assert_true(c6.eval.true_pose_px.mean < 0.3);
     assert_true(std::fabs(nc.eval.true_pose_px.mean - c6.eval.true_pose_px.mean) < 0.1);
     assert_true(std::fabs(nc.result.params.viewpoint_shift.value[2]) < 2e-3);  // metres at t = 1
@@ -164,7 +164,7 @@ void test_uncertainty_predicts_error(void**)
     double pass_all = 1;
     for (uint64_t seed = 1; seed <= (kSanitizerBuild ? 2u : 10u); ++seed) {
         const SynthResult s = session(seed);
-        const Fit f = fit(s, "noncentral", 7, 2, "affine");
+        const Fit f = fit(s, ModelKind::noncentral, 7, 2, SensorKind::affine);
         const CalibrationResult& r = f.result;
         const size_t n = r.parameter_values.size();
         assert_int_equal(r.parameter_covariance.size(), n * n);

@@ -287,7 +287,7 @@ void hb_starts_the_refinement(void**)
     const SynthResult s = synthesize(so);
     CalibrationOptions o;
     const CalibrationResult tezaur = calibrate(s.observations, o);
-    o.init = "hb";
+    o.init = InitMethod::hb;
     const CalibrationResult hb = calibrate(s.observations, o);
     const Evaluation e_t = evaluate(tezaur.params, s.truth, s.observations, tezaur.poses, &tezaur.view_used);
     const Evaluation e_h = evaluate(hb.params, s.truth, s.observations, hb.poses, &hb.view_used);

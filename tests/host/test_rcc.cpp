@@ -121,8 +121,8 @@ const CalibrationResult& rcc_refined(const Dense& d)
 {
     static const CalibrationResult r = [&d] {
         CalibrationOptions o;
-        o.model = "central";
-        o.init = "rcc";
+        o.model = ModelKind::central;
+        o.init = InitMethod::rcc;
         o.search_centre = true;
         return calibrate(d.dense, o);
     }();
@@ -169,8 +169,8 @@ void centre_search_dense_noisy(void**)
             const CentreSearchResult r = find_distortion_centre(d.dense, base);
             const double err = std::hypot(r.centre[0] - d.session.truth.lens.cx, r.centre[1] - d.session.truth.lens.cy);
             CalibrationOptions o;
-            o.model = noncentral ? "noncentral" : "central";
-            o.init = "hb";
+            o.model = noncentral ? ModelKind::noncentral : ModelKind::central;
+            o.init = InitMethod::hb;
             o.centre[0] = r.centre[0];
             o.centre[1] = r.centre[1];
             const CalibrationResult c = calibrate(d.dense, o);

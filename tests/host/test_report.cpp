@@ -164,7 +164,7 @@ void test_central_coverage_flagged(void**)
     std::printf("  %zu views keep corners within 40 deg\n", obs.views.size());
     assert_true(obs.views.size() >= 6);
     CalibrationOptions co;
-    co.model = "central";
+    co.model = ModelKind::central;
     co.shift_params = 0;
     const CalibrationResult r = calibrate(obs, co);
     const ReportResult rep = report(obs, r, fresh_dir("central"));

@@ -242,6 +242,197 @@ int rejected_array(const cv::Exception& e)
     return std::atoi(m.c_str() + p + key.size());
 }
 
+// Incidence of each observed corner under the true lens, deg (1e9: none).
+std::vector<std::vector<double>> corner_incidence(const axcam::Observations& obs, const axcam::TruthLens& lens)
+{
+    std::vector<std::vector<double>> theta(obs.views.size());
+    for (size_t j = 0; j < obs.views.size(); ++j)
+        for (const axcam::Corner& c : obs.views[j].corners) {
+            const double uv[2] = {c.u, c.v};
+            double o[3], dir[3];
+            theta[j].push_back(axcam::truth_unproject(lens, uv, o, dir) ? std::acos(std::min(1.0, dir[2])) * 180 / kPi
+                                                                        : 1e9);
+        }
+    return theta;
+}
+
+struct AxcamRun {
+    axcam::CalibrationOptions options;
+    axcam::CalibrationResult result;
+    double best_s = 1e300;
+    size_t views = 0, corners = 0;
+    axcam::Evaluation eval;
+    Accuracy within;  // within kMaxCvDeg
+    Stats near_all, inf_all;
+};
+
+// axcam::calibrate, best time of kReps, and its accuracy; false if it throws.
+bool run_axcam(const axcam::SynthResult& s, const std::vector<std::vector<double>>& theta, AxcamRun& a)
+{
+    const axcam::Observations& obs = s.observations;
+    a.options.model = axcam::ModelKind::noncentral;
+    a.options.dist_params = 6;
+    a.options.shift_params = 2;
+    a.options.sensor = axcam::SensorKind::homography;
+    for (int r = 0; r < kReps; ++r) {
+        const auto t0 = Clock::now();
+        try {
+            a.result = axcam::calibrate(obs, a.options);
+        } catch (const std::exception& e) {
+            std::printf("axcam::calibrate failed: %s\n", e.what());
+            return false;
+        }
+        a.best_s = std::min(a.best_s, seconds_since(t0));
+    }
+    for (size_t j = 0; j < obs.views.size(); ++j)
+        if (j < a.result.view_used.size() && a.result.view_used[j]) {
+            ++a.views;
+            a.corners += obs.views[j].corners.size();
+        }
+    a.eval = axcam::evaluate(a.result.params, s.truth, obs, a.result.poses);
+    a.within = accuracy(AxcProjector(a.result.params), s, theta, kMaxCvDeg);
+    for (const axcam::DepthStats& d : a.eval.prediction) {
+        if (d.depth == "0.3") a.near_all = from_eval(d.error_px);
+        if (d.depth == "inf") a.inf_all = from_eval(d.error_px);
+    }
+    return true;
+}
+
+struct OpenCvRun {
+    CvData data;
+    size_t dropped_views = 0, dropped_corners = 0;  // beyond kMaxCvDeg
+    double f0 = 0;
+    cv::Matx33d K0;
+    int flags = cv::fisheye::CALIB_RECOMPUTE_EXTRINSIC | cv::fisheye::CALIB_FIX_SKEW |
+                cv::fisheye::CALIB_USE_INTRINSIC_GUESS;
+    std::vector<int> rejected;  // views OpenCV named as unusable
+    CvRun fit;
+    bool ok = false;
+    std::string error;
+    double best_s = 1e300;
+    Accuracy within;
+};
+
+// OpenCV's input: the corners within kMaxCvDeg, views with at least kMinCvCorners of them.
+void cv_input(const axcam::Observations& obs, const std::vector<std::vector<double>>& theta, OpenCvRun& c)
+{
+    for (size_t j = 0; j < obs.views.size(); ++j) {
+        std::vector<cv::Point3d> op;
+        std::vector<cv::Point2d> ip;
+        for (size_t i = 0; i < obs.views[j].corners.size(); ++i) {
+            const axcam::Corner& k = obs.views[j].corners[i];
+            if (!(theta[j][i] <= kMaxCvDeg)) continue;
+            op.emplace_back(k.X, k.Y, 0.0);
+            ip.emplace_back(k.u, k.v);
+        }
+        c.dropped_corners += obs.views[j].corners.size() - ip.size();
+        if ((int)ip.size() < kMinCvCorners) {
+            ++c.dropped_views;
+            c.dropped_corners += ip.size();
+            continue;
+        }
+        c.data.view.push_back((int)j);
+        c.data.object.push_back(op);
+        c.data.image.push_back(ip);
+    }
+}
+
+// cv::fisheye::calibrate, dropping the views it names as unusable, then best
+// time of kReps and its accuracy.
+void run_opencv(const axcam::SynthResult& s, const std::vector<std::vector<double>>& theta, OpenCvRun& c)
+{
+    const axcam::Observations& obs = s.observations;
+    const axcam::TruthLens& lens = s.truth.lens;
+    cv_input(obs, theta, c);
+    c.f0 = lens.image_circle_px / lens.theta_rad.back();
+    c.K0 = cv::Matx33d(c.f0, 0, (obs.image_width - 1) / 2.0, 0, c.f0, (obs.image_height - 1) / 2.0, 0, 0, 1);
+    while (c.data.view.size() >= 3) {
+        try {
+            c.fit = cv_calibrate(c.data, c.K0, c.flags);
+            c.ok = true;
+            break;
+        } catch (const cv::Exception& e) {
+            const int k = rejected_array(e);
+            if (k >= 0 && k < (int)c.data.view.size()) {
+                c.rejected.push_back(c.data.view[(size_t)k]);
+                c.data.erase((size_t)k);
+            } else if (!(c.flags & cv::fisheye::CALIB_CHECK_COND)) {
+                c.flags |= cv::fisheye::CALIB_CHECK_COND;  // let OpenCV name the view it cannot use
+            } else {
+                c.error = e.what();
+                break;
+            }
+        }
+    }
+    if (!c.ok) return;
+    for (int r = 0; r < kReps; ++r) {
+        const auto t0 = Clock::now();
+        c.fit = cv_calibrate(c.data, c.K0, c.flags);
+        c.best_s = std::min(c.best_s, seconds_since(t0));
+    }
+    CvProjector cvp;
+    cvp.K = c.fit.K;
+    cvp.D = c.fit.D;
+    c.within = accuracy(cvp, s, theta, kMaxCvDeg);
+}
+
+// What each calibration used and fitted.
+void print_runs(const axcam::SynthResult& s, const AxcamRun& a, const OpenCvRun& c)
+{
+    const axcam::Observations& obs = s.observations;
+    std::printf("\nAxcam : axcam::calibrate model %s (dist %d, shift %d, sensor %s), linear init + Ceres LM, "
+                "%d Ceres thread(s); used %zu/%zu views, %zu corners; %d iterations\n",
+                axcam::to_string(a.options.model), a.options.dist_params, a.options.shift_params,
+                axcam::to_string(a.options.sensor), std::max(1, (int)std::thread::hardware_concurrency()), a.views,
+                obs.views.size(), a.corners, a.result.iterations);
+    for (const std::string& w : a.result.warnings) std::printf("        warning: %s\n", w.c_str());
+    if (!c.ok) {
+        std::printf("OpenCV: cv::fisheye::calibrate failed: %s\n", c.error.c_str());
+        return;
+    }
+    std::printf("OpenCV: cv::fisheye::calibrate %s (1 thread), flags RECOMPUTE_EXTRINSIC|FIX_SKEW|"
+                "USE_INTRINSIC_GUESS%s, K0 f=%.1f c=(%.1f, %.1f); used %zu/%zu views, %zu corners "
+                "(incidence <= %.0f deg; dropped %zu corners, %zu views with < %d such corners, "
+                "%zu views rejected by OpenCV",
+                CV_VERSION, (c.flags & cv::fisheye::CALIB_CHECK_COND) ? "|CHECK_COND" : "", c.f0, c.K0(0, 2),
+                c.K0(1, 2), c.data.view.size(), obs.views.size(), c.data.corners(), kMaxCvDeg, c.dropped_corners,
+                c.dropped_views, kMinCvCorners, c.rejected.size());
+    for (size_t k = 0; k < c.rejected.size(); ++k) std::printf("%s%d", k ? "," : ": ", c.rejected[k]);
+    const CvRun& f = c.fit;
+    std::printf(")\n        fitted f=(%.2f, %.2f) c=(%.2f, %.2f) D=(%.5f, %.5f, %.5f, %.5f); RMS recomputed %.3f px "
+                "(true principal point (%.2f, %.2f))\n",
+                f.K(0, 0), f.K(1, 1), f.K(0, 2), f.K(1, 2), f.D[0], f.D[1], f.D[2], f.D[3], cv_rms(c.data, f),
+                s.truth.lens.cx, s.truth.lens.cy);
+}
+
+// The side-by-side table: time, RMS, accuracy within kMaxCvDeg and over all.
+void print_table(const AxcamRun& a, const OpenCvRun& c)
+{
+    std::printf("\n%-34s %-24s %-24s\n", "", "Axcam", "OpenCV");
+    char time_cv[32] = "-";
+    if (c.ok) std::snprintf(time_cv, sizeof time_cv, "%.3f", c.best_s);
+    std::printf("%-34s %-24.3f %-24s\n", "time, best of 3 (s)", a.best_s, time_cv);
+    if (c.ok) std::printf("%-34s %-24.2f %-24s\n", "ratio Axcam/OpenCV (target <= 1)", a.best_s / c.best_s, "");
+    char rms_cv[32] = "-";
+    if (c.ok) std::snprintf(rms_cv, sizeof rms_cv, "%.3f", c.fit.rms);
+    std::printf("%-34s %-24.3f %-24s\n", "RMS reprojection, own fit (px)", a.result.rms_px, rms_cv);
+    std::printf("%-34s %-24s %-24s\n", "true corners <=88 mean/max (px)", cell(a.within.corners).c_str(),
+                c.ok ? cell(c.within.corners).c_str() : "-");
+    std::printf("%-34s %-24s %-24s\n", "true corners all mean/max (px)", cell(from_eval(a.eval.true_pose_px)).c_str(),
+                "n/a (> 90 deg)");
+    std::printf("%-34s %-24s %-24s\n", "held-out 0.3 m <=88 mean/max (px)", cell(a.within.near).c_str(),
+                c.ok ? cell(c.within.near).c_str() : "-");
+    std::printf("%-34s %-24s %-24s\n", "held-out 0.3 m all mean/max (px)", cell(a.near_all).c_str(), "n/a");
+    std::printf("%-34s %-24s %-24s\n", "infinity <=88 mean/max (px)", cell(a.within.inf).c_str(),
+                c.ok ? cell(c.within.inf).c_str() : "-");
+    std::printf("%-34s %-24s %-24s\n", "infinity all mean/max (px)", cell(a.inf_all).c_str(), "n/a");
+    std::printf("(points: true corners <=88: %d, all: %d; 0.3 m <=88: %d, all: %d; infinity <=88: %d, all: %d)\n",
+                a.within.corners.count + a.within.corners.failed,
+                a.eval.true_pose_px.count + a.eval.true_pose_px.failed, a.within.near.count + a.within.near.failed,
+                a.near_all.count + a.near_all.failed, a.within.inf.count + a.within.inf.failed,
+                a.inf_all.count + a.inf_all.failed);
+}
+
 }  // namespace
 
 int main()
@@ -255,167 +446,24 @@ int main()
     so.seed = 1;
     const axcam::SynthResult s = axcam::synthesize(so);
     const axcam::Observations& obs = s.observations;
-    const axcam::TruthLens& lens = s.truth.lens;
+    const std::vector<std::vector<double>> theta = corner_incidence(obs, s.truth.lens);
 
     size_t total_corners = 0, full_views = 0;
     const size_t board = (size_t)so.board_cols * (size_t)so.board_rows;
-    std::vector<std::vector<double>> theta(obs.views.size());  // incidence of each observed pixel, deg
-    for (size_t j = 0; j < obs.views.size(); ++j) {
-        total_corners += obs.views[j].corners.size();
-        full_views += obs.views[j].corners.size() == board;
-        for (const axcam::Corner& c : obs.views[j].corners) {
-            const double uv[2] = {c.u, c.v};
-            double o[3], dir[3];
-            theta[j].push_back(axcam::truth_unproject(lens, uv, o, dir) ? std::acos(std::min(1.0, dir[2])) * 180 / kPi
-                                                                        : 1e9);
-        }
+    for (const axcam::View& v : obs.views) {
+        total_corners += v.corners.size();
+        full_views += v.corners.size() == board;
     }
     std::printf("calibration benchmark: synth lens %s, %dx%d px, %zu views (%zu full, %zu partial), %zu corners, "
                 "noise %.1f px, seed %llu\n",
-                lens.name.c_str(), obs.image_width, obs.image_height, obs.views.size(), full_views,
+                s.truth.lens.name.c_str(), obs.image_width, obs.image_height, obs.views.size(), full_views,
                 obs.views.size() - full_views, total_corners, so.noise_px, (unsigned long long)so.seed);
 
-    // ---- Axcam ----
-    axcam::CalibrationOptions co;
-    co.model = "noncentral";
-    co.dist_params = 6;
-    co.shift_params = 2;
-    co.sensor = "homography";
-    axcam::CalibrationResult ax;
-    double ax_best = 1e300;
-    for (int r = 0; r < kReps; ++r) {
-        const auto t0 = Clock::now();
-        try {
-            ax = axcam::calibrate(obs, co);
-        } catch (const std::exception& e) {
-            std::printf("axcam::calibrate failed: %s\n", e.what());
-            return 0;
-        }
-        ax_best = std::min(ax_best, seconds_since(t0));
-    }
-    size_t ax_views = 0, ax_corners = 0;
-    for (size_t j = 0; j < obs.views.size(); ++j)
-        if (j < ax.view_used.size() && ax.view_used[j]) {
-            ++ax_views;
-            ax_corners += obs.views[j].corners.size();
-        }
-    const axcam::Evaluation ev = axcam::evaluate(ax.params, s.truth, obs, ax.poses);
-    const AxcProjector axp(ax.params);
-    const Accuracy ax88 = accuracy(axp, s, theta, kMaxCvDeg);
-    Stats ax_near_all, ax_inf_all;
-    for (const axcam::DepthStats& d : ev.prediction) {
-        if (d.depth == "0.3") ax_near_all = from_eval(d.error_px);
-        if (d.depth == "inf") ax_inf_all = from_eval(d.error_px);
-    }
-
-    // ---- OpenCV ----
-    CvData cd;
-    size_t dropped_angle_views = 0, dropped_angle_corners = 0;
-    for (size_t j = 0; j < obs.views.size(); ++j) {
-        std::vector<cv::Point3d> op;
-        std::vector<cv::Point2d> ip;
-        for (size_t i = 0; i < obs.views[j].corners.size(); ++i) {
-            const axcam::Corner& c = obs.views[j].corners[i];
-            if (!(theta[j][i] <= kMaxCvDeg)) continue;
-            op.emplace_back(c.X, c.Y, 0.0);
-            ip.emplace_back(c.u, c.v);
-        }
-        dropped_angle_corners += obs.views[j].corners.size() - ip.size();
-        if ((int)ip.size() < kMinCvCorners) {
-            ++dropped_angle_views;
-            dropped_angle_corners += ip.size();
-            continue;
-        }
-        cd.view.push_back((int)j);
-        cd.object.push_back(op);
-        cd.image.push_back(ip);
-    }
-    const double theta_max = lens.theta_rad.back();
-    const double f0 = lens.image_circle_px / theta_max;
-    const cv::Matx33d K0(f0, 0, (obs.image_width - 1) / 2.0, 0, f0, (obs.image_height - 1) / 2.0, 0, 0, 1);
-    int flags = cv::fisheye::CALIB_RECOMPUTE_EXTRINSIC | cv::fisheye::CALIB_FIX_SKEW |
-                cv::fisheye::CALIB_USE_INTRINSIC_GUESS;
-    std::vector<int> rejected;
-    CvRun cvr;
-    bool cv_ok = false;
-    std::string cv_error;
-    while (cd.view.size() >= 3) {
-        try {
-            cvr = cv_calibrate(cd, K0, flags);
-            cv_ok = true;
-            break;
-        } catch (const cv::Exception& e) {
-            const int k = rejected_array(e);
-            if (k >= 0 && k < (int)cd.view.size()) {
-                rejected.push_back(cd.view[(size_t)k]);
-                cd.erase((size_t)k);
-            } else if (!(flags & cv::fisheye::CALIB_CHECK_COND)) {
-                flags |= cv::fisheye::CALIB_CHECK_COND;  // let OpenCV name the view it cannot use
-            } else {
-                cv_error = e.what();
-                break;
-            }
-        }
-    }
-    double cv_best = 1e300;
-    Accuracy cv88;
-    if (cv_ok) {
-        for (int r = 0; r < kReps; ++r) {
-            const auto t0 = Clock::now();
-            cvr = cv_calibrate(cd, K0, flags);
-            cv_best = std::min(cv_best, seconds_since(t0));
-        }
-        CvProjector cvp;
-        cvp.K = cvr.K;
-        cvp.D = cvr.D;
-        cv88 = accuracy(cvp, s, theta, kMaxCvDeg);
-    }
-
-    // ---- report ----
-    std::printf("\nAxcam : axcam::calibrate model %s (dist %d, shift %d, sensor %s), linear init + Ceres LM, "
-                "%d Ceres thread(s); used %zu/%zu views, %zu corners; %d iterations\n",
-                co.model.c_str(), co.dist_params, co.shift_params, co.sensor.c_str(),
-                std::max(1, (int)std::thread::hardware_concurrency()), ax_views, obs.views.size(), ax_corners,
-                ax.iterations);
-    for (const std::string& w : ax.warnings) std::printf("        warning: %s\n", w.c_str());
-    if (cv_ok) {
-        std::printf("OpenCV: cv::fisheye::calibrate %s (1 thread), flags RECOMPUTE_EXTRINSIC|FIX_SKEW|"
-                    "USE_INTRINSIC_GUESS%s, K0 f=%.1f c=(%.1f, %.1f); used %zu/%zu views, %zu corners "
-                    "(incidence <= %.0f deg; dropped %zu corners, %zu views with < %d such corners, "
-                    "%zu views rejected by OpenCV",
-                    CV_VERSION, (flags & cv::fisheye::CALIB_CHECK_COND) ? "|CHECK_COND" : "", f0, K0(0, 2),
-                    K0(1, 2), cd.view.size(), obs.views.size(), cd.corners(), kMaxCvDeg, dropped_angle_corners,
-                    dropped_angle_views, kMinCvCorners, rejected.size());
-        for (size_t k = 0; k < rejected.size(); ++k) std::printf("%s%d", k ? "," : ": ", rejected[k]);
-        std::printf(")\n        fitted f=(%.2f, %.2f) c=(%.2f, %.2f) D=(%.5f, %.5f, %.5f, %.5f); RMS recomputed %.3f px "
-                    "(true principal point (%.2f, %.2f))\n",
-                    cvr.K(0, 0), cvr.K(1, 1), cvr.K(0, 2), cvr.K(1, 2), cvr.D[0], cvr.D[1], cvr.D[2], cvr.D[3],
-                    cv_rms(cd, cvr), lens.cx, lens.cy);
-    } else {
-        std::printf("OpenCV: cv::fisheye::calibrate failed: %s\n", cv_error.c_str());
-    }
-
-    std::printf("\n%-34s %-24s %-24s\n", "", "Axcam", "OpenCV");
-    char time_cv[32] = "-";
-    if (cv_ok) std::snprintf(time_cv, sizeof time_cv, "%.3f", cv_best);
-    std::printf("%-34s %-24.3f %-24s\n", "time, best of 3 (s)", ax_best, time_cv);
-    if (cv_ok) std::printf("%-34s %-24.2f %-24s\n", "ratio Axcam/OpenCV (target <= 1)", ax_best / cv_best, "");
-    char rms_cv[32] = "-";
-    if (cv_ok) std::snprintf(rms_cv, sizeof rms_cv, "%.3f", cvr.rms);
-    std::printf("%-34s %-24.3f %-24s\n", "RMS reprojection, own fit (px)", ax.rms_px, rms_cv);
-    std::printf("%-34s %-24s %-24s\n", "true corners <=88 mean/max (px)", cell(ax88.corners).c_str(),
-                cv_ok ? cell(cv88.corners).c_str() : "-");
-    std::printf("%-34s %-24s %-24s\n", "true corners all mean/max (px)", cell(from_eval(ev.true_pose_px)).c_str(),
-                "n/a (> 90 deg)");
-    std::printf("%-34s %-24s %-24s\n", "held-out 0.3 m <=88 mean/max (px)", cell(ax88.near).c_str(),
-                cv_ok ? cell(cv88.near).c_str() : "-");
-    std::printf("%-34s %-24s %-24s\n", "held-out 0.3 m all mean/max (px)", cell(ax_near_all).c_str(), "n/a");
-    std::printf("%-34s %-24s %-24s\n", "infinity <=88 mean/max (px)", cell(ax88.inf).c_str(),
-                cv_ok ? cell(cv88.inf).c_str() : "-");
-    std::printf("%-34s %-24s %-24s\n", "infinity all mean/max (px)", cell(ax_inf_all).c_str(), "n/a");
-    std::printf("(points: true corners <=88: %d, all: %d; 0.3 m <=88: %d, all: %d; infinity <=88: %d, all: %d)\n",
-                ax88.corners.count + ax88.corners.failed, ev.true_pose_px.count + ev.true_pose_px.failed,
-                ax88.near.count + ax88.near.failed, ax_near_all.count + ax_near_all.failed,
-                ax88.inf.count + ax88.inf.failed, ax_inf_all.count + ax_inf_all.failed);
+    AxcamRun a;
+    if (!run_axcam(s, theta, a)) return 0;
+    OpenCvRun c;
+    run_opencv(s, theta, c);
+    print_runs(s, a, c);
+    print_table(a, c);
     return 0;
 }

@@ -140,34 +140,22 @@ ceres::CostFunction* make_cost(int block_size, const Cost& cost)
 
 IntrinsicLayout layout_for(const CalibrationOptions& o)
 {
+    check_options(o);
     auto bad = [](const std::string& why) { throw std::invalid_argument("calibrate: " + why); };
-    if (o.model != "ocam" && o.model != "central" && o.model != "noncentral")
-        bad("model must be ocam, central or noncentral, not '" + o.model + "'");
-    if (o.sensor != "homography" && o.sensor != "affine")
-        bad("sensor must be homography or affine, not '" + o.sensor + "'");
-    if (o.cost != "reprojection" && o.cost != "spatial")
-        bad("cost must be reprojection or spatial, not '" + o.cost + "'");
-    if (o.loss != "none" && o.loss != "huber" && o.loss != "cauchy")
-        bad("loss must be none, huber or cauchy, not '" + o.loss + "'");
-    if (o.loss != "none" && !(o.loss_scale > 0)) bad("loss_scale must be positive");
-    if (!(o.outlier_px >= 0)) bad("outlier_px must be >= 0");
-    if (o.init != "tezaur" && o.init != "hb" && o.init != "rcc")
-        bad("init must be tezaur, hb or rcc, not '" + o.init + "'");
-    if (std::isfinite(o.centre[0]) != std::isfinite(o.centre[1])) bad("centre needs both coordinates");
     IntrinsicLayout L;
     L.distortion_powers.clear();
     L.shift_powers.clear();
-    if (o.model == "ocam") {
+    if (o.model == ModelKind::ocam) {
         L.sensor_kind = AXC_SENSOR_AFFINE;
         L.distortion_powers = {0, 2, 3, 4};
         return L;
     }
     if (o.dist_params < 1 || 2 * (o.dist_params - 1) > AXC_POLY_MAX_DEGREE)
         bad("dist_params must be 1.." + std::to_string(AXC_POLY_MAX_DEGREE / 2 + 1));
-    const int shift = o.model == "noncentral" ? o.shift_params : 0;
+    const int shift = o.model == ModelKind::noncentral ? o.shift_params : 0;
     if (shift < 0 || 2 * shift > AXC_POLY_MAX_DEGREE)
         bad("shift_params must be 0.." + std::to_string(AXC_POLY_MAX_DEGREE / 2));
-    L.sensor_kind = o.sensor == "affine" ? AXC_SENSOR_AFFINE : AXC_SENSOR_HOMOGRAPHY;
+    L.sensor_kind = o.sensor == SensorKind::affine ? AXC_SENSOR_AFFINE : AXC_SENSOR_HOMOGRAPHY;
     for (int k = 0; k < o.dist_params; ++k) L.distortion_powers.push_back(2 * k);
     for (int m = 1; m <= shift; ++m) L.shift_powers.push_back(2 * m);
     return L;
@@ -221,7 +209,7 @@ private:
 class Calibrator {
 public:
     Calibrator(const Observations& obs, const CalibrationOptions& options)
-        : obs_(obs), options_(options), layout_(layout_for(options)), spatial_(options.cost == "spatial"),
+        : obs_(obs), options_(options), layout_(layout_for(options)), spatial_(options.cost == CostKind::spatial),
           callback_(&state_)
     {
     }
@@ -291,8 +279,8 @@ void Calibrator::choose_centre()
 
 LinearInit Calibrator::linear_start() const
 {
-    if (options_.init == "hb") return hb_to_linear_init(hb_calibrate(obs_, hb_options()));
-    if (options_.init == "rcc") {
+    if (options_.init == InitMethod::hb) return hb_to_linear_init(hb_calibrate(obs_, hb_options()));
+    if (options_.init == InitMethod::rcc) {
         RccOptions o;
         o.centre[0] = centre_[0];
         o.centre[1] = centre_[1];
@@ -352,8 +340,8 @@ void Calibrator::initialise()
     po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
     po.enable_fast_removal = true;
     problem_.reset(new ceres::Problem(po));
-    if (options_.loss == "huber") loss_.reset(new ceres::HuberLoss(options_.loss_scale));
-    if (options_.loss == "cauchy") loss_.reset(new ceres::CauchyLoss(options_.loss_scale));
+    if (options_.loss == LossKind::huber) loss_.reset(new ceres::HuberLoss(options_.loss_scale));
+    if (options_.loss == LossKind::cauchy) loss_.reset(new ceres::CauchyLoss(options_.loss_scale));
     std::vector<int> padding;
     for (int i = n_; i < block_; ++i) padding.push_back(i);
     problem_->AddParameterBlock(x_.data(), block_);

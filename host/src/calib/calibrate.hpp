@@ -2,39 +2,30 @@
 // (linear_init.hpp), then Levenberg-Marquardt in Ceres over the intrinsics and
 // every used view's pose with the reprojection cost (24) or the spatial cost
 // (25). Derivation and problem layout: docs/calibration.md.
+//
+// To add a model kind:
+//   1. a ModelKind value (calib/calibration_options.hpp) and its name in the
+//      table of calibration_options.cpp: to_string, parse and the accepted
+//      names (help, error texts, report.json) follow from it;
+//   2. its IntrinsicLayout in layout_for() (calibrate.cpp): sensor kind, the
+//      powers of f and g (core/model_math.hpp; at most kMaxIntrinsics);
+//   3. the cost functors (ReprojectionCost, SpatialCost in calibrate.cpp), if
+//      IntrinsicLayout::unpack does not already give its Intrinsics;
+//   4. the command line: calibrate_help (cli/cmd_calibrate.cpp), the default
+//      rows of --compare (compare.cpp) if it is worth comparing;
+//   5. tests: tests/host/test_calibrate.cpp, test_end_to_end.cpp, test_cli.cpp;
+//   6. docs/calibration.md (the table of models) and docs/axcam.md (the help).
 #pragma once
 
-#include <limits>
 #include <string>
 #include <vector>
 
 #include "axcam.h"
+#include "calib/calibration_options.hpp"
 #include "calib/uncertainty.hpp"
 #include "core/session.hpp"
 
 namespace axcam {
-
-struct CalibrationOptions {
-    std::string model = "noncentral";  // "ocam" | "central" | "noncentral"
-    int dist_params = 6;               // even distortion terms f0, f2, ... (paper: 4, 6, 8);
-                                       // "ocam": ignored, f = f0 + f2 t^2 + f3 t^3 + f4 t^4
-    int shift_params = 2;              // g2, g4, ...; forced 0 for central/ocam
-    std::string sensor = "homography"; // or "affine" ("ocam": always affine)
-    std::string cost = "reprojection"; // or "spatial": the paper's (25)
-    std::string loss = "none";         // "huber" | "cauchy"
-    double loss_scale = 1.0;           // px (spatial cost: px-equivalent, see docs)
-    double outlier_px = 0;             // > 0: after a first solve drop corners with
-                                       // reprojection error > outlier_px and re-solve
-    bool progress = false;             // per-iteration progress on stderr
-    std::string init = "tezaur";       // linear start: Tezaur et al. 4.1 (linear_init.hpp),
-                                       // "hb": Tardif et al.'s homography-based HB (hb_calibration.hpp),
-                                       // "rcc": their right-cone constraint (rcc_calibration.hpp; central,
-                                       // dense correspondences; the shift starts at 0)
-    // Distortion centre the linear start assumes, px; NaN: the image centre.
-    double centre[2] = {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
-    bool search_centre = false;        // find it first (distortion_centre.hpp; HB's criterion)
-    bool refine = true;                // false: the linear start as the result (no Levenberg-Marquardt)
-};
 
 struct CalibrationResult {
     axc_params params;                 // passes axc_model_init

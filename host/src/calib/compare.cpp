@@ -11,19 +11,19 @@
 
 namespace axcam {
 
-std::vector<ModelRow> default_model_rows(const std::string& sensor)
+std::vector<ModelRow> default_model_rows(SensorKind sensor)
 {
-    auto row = [&](const std::string& label, const std::string& model, int dist, int shift) {
+    auto row = [&](const std::string& label, ModelKind model, int dist, int shift) {
         ModelRow r;
         r.label = label;
         r.options.model = model;
         r.options.dist_params = dist;
         r.options.shift_params = shift;
-        r.options.sensor = model == "ocam" ? "affine" : sensor;
+        r.options.sensor = model == ModelKind::ocam ? SensorKind::affine : sensor;
         return r;
     };
-    return {row("ocam (Scaramuzza)", "ocam", 4, 0), row("central 6", "central", 6, 0),
-            row("noncentral 4+2", "noncentral", 4, 2), row("noncentral 6+2", "noncentral", 6, 2)};
+    return {row("ocam (Scaramuzza)", ModelKind::ocam, 4, 0), row("central 6", ModelKind::central, 6, 0),
+            row("noncentral 4+2", ModelKind::noncentral, 4, 2), row("noncentral 6+2", ModelKind::noncentral, 6, 2)};
 }
 
 namespace {

@@ -18,7 +18,7 @@ struct ModelRow {
 };
 
 // The default rows: Scaramuzza's model, central 6, non-central 4+2 and 6+2.
-std::vector<ModelRow> default_model_rows(const std::string& sensor = "homography");
+std::vector<ModelRow> default_model_rows(SensorKind sensor = SensorKind::homography);
 
 struct RowResult {
     std::string label;

@@ -3,13 +3,17 @@
 // (host/src/cli/cmd_*.cpp; main.cpp dispatches).
 #pragma once
 
+#include <cmath>
+#include <cstdlib>
 #include <map>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "axcam.h"
+#include "calib/calibration_options.hpp"
 #include "core/session.hpp"
 #include "report/eval.hpp"
 
@@ -18,6 +22,16 @@ namespace axcam::cli {
 using nlohmann::json;
 
 // ---- argument parsing: positional arguments and --name VALUE options -------
+// s as a number: the whole string, finite; false (and *v untouched) otherwise.
+inline bool parse_number(const std::string& s, double* v)
+{
+    char* end = nullptr;
+    const double x = std::strtod(s.c_str(), &end);
+    if (s.empty() || *end || !std::isfinite(x)) return false;
+    *v = x;
+    return true;
+}
+
 struct Args {
     std::vector<std::string> positional;
     std::map<std::string, std::string> options;
@@ -29,15 +43,21 @@ struct Args {
     }
     double number(const std::string& k, double def) const
     {
-        if (!has(k)) return def;
-        char* end = nullptr;
-        const std::string& s = options.at(k);
-        const double v = std::strtod(s.c_str(), &end);
-        if (s.empty() || *end || !std::isfinite(v))
-            throw std::invalid_argument("--" + k + " expects a number, got '" + s + "'");
+        double v = def;
+        if (has(k) && !parse_number(options.at(k), &v))
+            throw std::invalid_argument("--" + k + " expects a number, got '" + options.at(k) + "'");
         return v;
     }
 };
+
+// --key NAME, one of Kind's names (calib/calibration_options.hpp); def without it.
+template <typename Kind>
+Kind kind_option(const Args& a, const std::string& key, Kind def)
+{
+    if (a.has(key) && !parse(a.get(key), &def))
+        throw std::invalid_argument("--" + key + " must be " + accepted_names<Kind>() + ", not '" + a.get(key) + "'");
+    return def;
+}
 
 // flags: options that take no value
 Args parse(int argc, char** argv, const std::vector<std::string>& flags);

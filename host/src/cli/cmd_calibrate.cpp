@@ -141,7 +141,7 @@ static std::vector<std::string> images_in(const std::string& dir)
     return out;
 }
 
-static int cmd_compare(const Args& a, const Observations& obs, const std::string& sensor)
+static int cmd_compare(const Args& a, const Observations& obs, SensorKind sensor)
 {
     const int folds = static_cast<int>(a.number("folds", 5));
     const auto rows = default_model_rows(sensor);
@@ -186,71 +186,102 @@ static int cmd_compare(const Args& a, const Observations& obs, const std::string
     return 0;
 }
 
-int cmd_calibrate(const Args& a)
+// The observations: OBS.json, or detected in --images DIR (and written).
+static Observations observations_for(const Args& a)
 {
-    Observations obs;
-    if (a.has("images")) {
-        if (!a.positional.empty()) throw std::invalid_argument("calibrate: give OBS.json or --images, not both");
-        if (!a.has("board")) throw std::invalid_argument("calibrate: --images needs --board SPEC");
-        const std::string dir = a.get("images");
-        const std::string obs_path = a.get("observations", (std::filesystem::path(dir) / "observations.json").string());
-        obs = detect_and_write(images_in(dir), a.get("board"), obs_path, "");
-    } else {
+    if (!a.has("images")) {
         if (a.positional.size() != 1) throw std::invalid_argument("calibrate: one OBS.json expected");
-        obs = read_observations(a.positional[0]);
+        return read_observations(a.positional[0]);
     }
-    if (a.has("compare")) return cmd_compare(a, obs, a.get("sensor", "homography"));
-    if (!a.has("output")) throw std::invalid_argument("calibrate: -o CAM.axc is required");
+    if (!a.positional.empty()) throw std::invalid_argument("calibrate: give OBS.json or --images, not both");
+    if (!a.has("board")) throw std::invalid_argument("calibrate: --images needs --board SPEC");
+    const std::string dir = a.get("images");
+    const std::string obs_path = a.get("observations", (std::filesystem::path(dir) / "observations.json").string());
+    return detect_and_write(images_in(dir), a.get("board"), obs_path, "");
+}
+
+// --loss none|huber[:S]|cauchy[:S]: the loss and its scale S (px).
+static void set_loss(const std::string& spec, CalibrationOptions& o)
+{
+    const size_t colon = spec.find(':');
+    const std::string name = spec.substr(0, colon);
+    if (!parse(name, &o.loss))
+        throw std::invalid_argument("--loss must be " + accepted_names<LossKind>() + ", not '" + name + "'");
+    if (colon == std::string::npos) return;
+    if (!parse_number(spec.substr(colon + 1), &o.loss_scale) || !(o.loss_scale > 0))
+        throw std::invalid_argument("--loss " + spec + ": the scale must be a positive number");
+}
+
+static CalibrationOptions calibration_options(const Args& a)
+{
     CalibrationOptions o;
-    o.model = a.get("model", o.model);
+    o.model = kind_option(a, "model", o.model);
     o.dist_params = static_cast<int>(a.number("dist-order", o.dist_params));
-    o.shift_params = static_cast<int>(a.number("shift-order", o.model == "noncentral" ? o.shift_params : 0));
-    o.sensor = a.get("sensor", o.model == "ocam" ? "affine" : o.sensor);
-    o.cost = a.get("cost", o.cost);
-    const std::string loss = a.get("loss", "none");
-    o.loss = loss.substr(0, loss.find(':'));
-    if (loss.find(':') != std::string::npos) o.loss_scale = std::strtod(loss.c_str() + loss.find(':') + 1, nullptr);
+    o.shift_params =
+        static_cast<int>(a.number("shift-order", o.model == ModelKind::noncentral ? o.shift_params : 0));
+    o.sensor = kind_option(a, "sensor", o.model == ModelKind::ocam ? SensorKind::affine : o.sensor);
+    o.cost = kind_option(a, "cost", o.cost);
+    set_loss(a.get("loss", "none"), o);
     o.outlier_px = a.number("outliers", 0);
     o.progress = isatty(2);
-    o.init = a.get("method", o.init);
-    if (o.init != "tezaur" && o.init != "hb" && o.init != "rcc")
-        throw std::invalid_argument("--method: tezaur, hb or rcc");
+    o.init = kind_option(a, "method", o.init);
     const std::string centre = a.get("centre", "image");
     if (centre == "search")
         o.search_centre = true;
     else if (centre != "image" && std::sscanf(centre.c_str(), "%lf,%lf", &o.centre[0], &o.centre[1]) != 2)
         throw std::invalid_argument("--centre: image, search or U,V (px)");
     o.refine = !a.has("linear-only");
+    return o;
+}
+
+// --report REPORT.json: the options, the fit, each view and parameter.
+static void write_calibration_json(const std::string& path, const Observations& obs, const CalibrationOptions& o,
+                                   const CalibrationResult& r)
+{
+    json views = json::array();
+    for (size_t j = 0; j < obs.views.size(); ++j) {
+        json v = {{"name", obs.views[j].name}, {"used", bool(r.view_used[j])}};
+        if (r.view_used[j]) {
+            v["rms_px"] = r.view_rms_px[j];
+            v["pose"] = pose_json(r.poses[j]);
+        }
+        views.push_back(v);
+    }
+    json params = json::array();
+    for (size_t i = 0; i < r.parameter_names.size(); ++i)
+        params.push_back({{"name", r.parameter_names[i]},
+                          {"value", r.parameter_values[i]},
+                          {"stddev", i < r.parameter_stddev.size() ? r.parameter_stddev[i] : NAN}});
+    const json report = {{"model", to_string(o.model)},
+                         {"method", to_string(o.init)},
+                         {"refined", o.refine},
+                         {"linear_centre", {r.linear_centre[0], r.linear_centre[1]}},
+                         {"centre_search_seconds", r.centre_search_seconds},
+                         {"rms_px", r.rms_px},
+                         {"iterations", r.iterations},
+                         {"seconds", r.seconds},
+                         {"views", views},
+                         {"parameters", params},
+                         {"projection_uncertainty", projection_uncertainty_json(r.projection_uncertainty)},
+                         {"warnings", r.warnings}};
+    write_text_atomic(path, report.dump(2) + "\n");
+}
+
+int cmd_calibrate(const Args& a)
+{
+    const Observations obs = observations_for(a);
+    if (a.has("compare")) return cmd_compare(a, obs, kind_option(a, "sensor", SensorKind::homography));
+    if (!a.has("output")) throw std::invalid_argument("calibrate: -o CAM.axc is required");
+    const CalibrationOptions o = calibration_options(a);
     const CalibrationResult r = calibrate(obs, o);
     write_camera(r.params, a.get("output"));
     for (const auto& w : r.warnings) std::fprintf(stderr, "calibrate: warning: %s\n", w.c_str());
-    std::printf("calibrate: %s, RMS %.4f px, %d iterations, %.2f s -> %s\n", o.model.c_str(), r.rms_px,
+    std::printf("calibrate: %s, RMS %.4f px, %d iterations, %.2f s -> %s\n", to_string(o.model), r.rms_px,
                 r.iterations, r.seconds, a.get("output").c_str());
     if (!r.projection_uncertainty.empty())
         std::printf("calibrate: projection uncertainty (1 sigma, from the corners' noise): %s\n",
                     format_uncertainty(r.projection_uncertainty).c_str());
-    if (a.has("report")) {
-        json views = json::array();
-        for (size_t j = 0; j < obs.views.size(); ++j) {
-            json v = {{"name", obs.views[j].name}, {"used", bool(r.view_used[j])}};
-            if (r.view_used[j]) {
-                v["rms_px"] = r.view_rms_px[j];
-                v["pose"] = pose_json(r.poses[j]);
-            }
-            views.push_back(v);
-        }
-        json params = json::array();
-        for (size_t i = 0; i < r.parameter_names.size(); ++i)
-            params.push_back({{"name", r.parameter_names[i]},
-                              {"value", r.parameter_values[i]},
-                              {"stddev", i < r.parameter_stddev.size() ? r.parameter_stddev[i] : NAN}});
-        const json report = {{"model", o.model},   {"method", o.init}, {"refined", o.refine},
-                             {"linear_centre", {r.linear_centre[0], r.linear_centre[1]}},
-                             {"centre_search_seconds", r.centre_search_seconds},       {"rms_px", r.rms_px},     {"iterations", r.iterations},
-                             {"seconds", r.seconds}, {"views", views},       {"parameters", params},
-                             {"projection_uncertainty", projection_uncertainty_json(r.projection_uncertainty)}, {"warnings", r.warnings}};
-        write_text_atomic(a.get("report"), report.dump(2) + "\n");
-    }
+    if (a.has("report")) write_calibration_json(a.get("report"), obs, o, r);
     if (a.has("report-dir")) {
         ReportInput in;
         in.camera = &r.params;
@@ -261,6 +292,5 @@ int cmd_calibrate(const Args& a)
     }
     return 0;
 }
-
 
 }  // namespace axcam::cli

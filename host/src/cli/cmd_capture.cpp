@@ -146,9 +146,7 @@ int cmd_capture(const Args& a)
     o.frame_timeout_ms = integer(a, "timeout-ms", o.frame_timeout_ms, 1, 3600000);
     o.circle_radius_px = a.number("image-circle", 0);
     o.detect = !a.has("no-detect");
-    const std::string model = a.get("calibrate");
-    if (a.has("calibrate") && model != "ocam" && model != "central" && model != "noncentral")
-        throw std::invalid_argument("--calibrate: ocam, central or noncentral");
+    const ModelKind model = kind_option(a, "calibrate", ModelKind::noncentral);  // used with --calibrate only
 
     capture::install_interrupt_handler();
     const capture::CaptureResult r = capture::run_capture(o, capture::system_io(), stderr);
@@ -157,7 +155,7 @@ int cmd_capture(const Args& a)
     for (size_t k = 0; k < o.devices.size(); ++k) {
         Args c;
         c.positional.push_back(o.dir + "/cam" + std::to_string(k) + "/observations.json");
-        c.options["model"] = model;
+        c.options["model"] = to_string(model);
         c.options["output"] = o.dir + "/cam" + std::to_string(k) + ".axc";
         c.options["report"] = o.dir + "/cam" + std::to_string(k) + ".report.json";
         std::printf("== calibrating camera %zu\n", k);
