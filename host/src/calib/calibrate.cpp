@@ -213,22 +213,31 @@ public:
           callback_(&state_)
     {
     }
+    // initialise, solve (again while the set of corners changes), covariance, finish
     CalibrationResult run();
 
 private:
+    // the linear start, then the problem at it
     void initialise();
     HbOptions hb_options() const;
     void choose_centre();
     LinearInit linear_start() const;
+    void start_from(const LinearInit& init);
+    double spatial_scale(const std::vector<bool>& view_used, const double centre[2]) const;
+    void make_problem();
+    void add_views(const std::vector<bool>& view_used);
+    // which corners and views are in the problem
     bool evaluates(size_t j, size_t i, double* reprojection_px);
     void set_active(size_t j, size_t i, bool on);
     void drop_view(size_t j);
+    size_t active_corners() const;
+    size_t used_views() const { return (size_t)std::count(res_.view_used.begin(), res_.view_used.end(), true); }
+    // the solves and the result
+    ceres::Solver::Options solver_options();
     double solve(const char* what);
     int select_corners(bool outliers);
     void covariance(double final_cost);
     void finish();
-    size_t active_corners() const;
-    size_t used_views() const { return (size_t)std::count(res_.view_used.begin(), res_.view_used.end(), true); }
 
     const Observations& obs_;
     const CalibrationOptions& options_;
@@ -298,10 +307,19 @@ void Calibrator::initialise()
     res_.warnings = init.warnings;
     res_.linear_centre[0] = init.centre[0];
     res_.linear_centre[1] = init.centre[1];
+    start_from(init);
+    if (spatial_) spatial_scale_ = spatial_scale(init.view_used, init.centre);
+    make_problem();
+    add_views(init.view_used);
+}
+
+// Intrinsics: c from the init, S = I, q = 0, f and g from the init; the
+// poses from the init, as angle-axis and translation.
+void Calibrator::start_from(const LinearInit& init)
+{
     layout_.rho_ref = init.rho_ref;
     n_ = layout_.size();
     block_ = block_size_for(n_);
-    // Intrinsics: c = image centre, S = I, q = 0, f and g from the init.
     x_.assign(block_, 0.0);
     x_[0] = init.centre[0];
     x_[1] = init.centre[1];
@@ -309,9 +327,8 @@ void Calibrator::initialise()
     std::copy(init.distortion.begin(), init.distortion.end(), x_.begin() + layout_.sensor_size());
     std::copy(init.viewpoint_shift.begin(), init.viewpoint_shift.end(),
               x_.begin() + layout_.sensor_size() + init.distortion.size());
-    const size_t J = obs_.views.size();
-    pose_.resize(J);
-    for (size_t j = 0; j < J; ++j) {
+    pose_.resize(obs_.views.size());
+    for (size_t j = 0; j < pose_.size(); ++j) {
         ceres::RotationMatrixToAngleAxis(ceres::RowMajorAdapter3x3(init.poses[j].R.data()), pose_[j].data());
         std::copy(init.poses[j].t.begin(), init.poses[j].t.end(), pose_[j].begin() + 3);
     }
@@ -319,22 +336,29 @@ void Calibrator::initialise()
     state_.intrinsics = x_.data();
     state_.rho_limit = 2.0 * layout_.rho_ref;
     state_.update();
+}
 
-    // Spatial residuals in px-equivalents: the median px per metre, 1/d of (13).
-    if (spatial_) {
-        std::vector<double> k;
-        for (size_t j = 0; j < J; ++j) {
-            if (!init.view_used[j]) continue;
-            for (const Corner& c : obs_.views[j].corners) {
-                double P[3];
-                chart_to_camera(pose_[j].data(), c.X, c.Y, P);
-                const double lateral = std::hypot(P[0], P[1]);
-                if (lateral > 0) k.push_back(std::hypot(c.u - init.centre[0], c.v - init.centre[1]) / lateral);
-            }
+// Spatial residuals in px-equivalents: the median px per metre, 1/d of (13),
+// over the corners of the views the init used.
+double Calibrator::spatial_scale(const std::vector<bool>& view_used, const double centre[2]) const
+{
+    std::vector<double> k;
+    for (size_t j = 0; j < pose_.size(); ++j) {
+        if (!view_used[j]) continue;
+        for (const Corner& c : obs_.views[j].corners) {
+            double P[3];
+            chart_to_camera(pose_[j].data(), c.X, c.Y, P);
+            const double lateral = std::hypot(P[0], P[1]);
+            if (lateral > 0) k.push_back(std::hypot(c.u - centre[0], c.v - centre[1]) / lateral);
         }
-        spatial_scale_ = k.empty() ? 1.0 : quantile_nearest(k, 0.5);
     }
+    return k.empty() ? 1.0 : quantile_nearest(k, 0.5);
+}
 
+// The problem with its valid-radius callback, the loss, and the intrinsics
+// block (its padding held constant); no residuals yet.
+void Calibrator::make_problem()
+{
     ceres::Problem::Options po;
     po.evaluation_callback = &callback_;
     po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -346,13 +370,19 @@ void Calibrator::initialise()
     for (int i = n_; i < block_; ++i) padding.push_back(i);
     problem_->AddParameterBlock(x_.data(), block_);
     if (!padding.empty()) problem_->SetManifold(x_.data(), new ceres::SubsetManifold(block_, padding));
+}
 
+// Each view the init used, with every corner that can be evaluated at the
+// start, if it has at least 4 of them.
+void Calibrator::add_views(const std::vector<bool>& view_used)
+{
+    const size_t J = obs_.views.size();
     res_.view_used.assign(J, false);
     active_.resize(J);
     size_t left_out = 0;
     for (size_t j = 0; j < J; ++j) {
         active_[j].assign(obs_.views[j].corners.size(), nullptr);
-        if (!init.view_used[j]) continue;
+        if (!view_used[j]) continue;
         std::vector<size_t> good;
         for (size_t i = 0; i < obs_.views[j].corners.size(); ++i)
             if (evaluates(j, i, nullptr)) good.push_back(i);
@@ -415,10 +445,12 @@ size_t Calibrator::active_corners() const
     return n;
 }
 
-double Calibrator::solve(const char* what)
+// Levenberg-Marquardt; DENSE_SCHUR with the used views' poses eliminated
+// first (group 0), leaving the intrinsics (group 1).
+ceres::Solver::Options Calibrator::solver_options()
 {
     ceres::Solver::Options so;
-    so.linear_solver_type = ceres::DENSE_SCHUR;  // poses eliminated first
+    so.linear_solver_type = ceres::DENSE_SCHUR;
     so.linear_solver_ordering = std::make_shared<ceres::ParameterBlockOrdering>();
     for (size_t j = 0; j < pose_.size(); ++j)
         if (res_.view_used[j]) so.linear_solver_ordering->AddElementToGroup(pose_[j].data(), 0);
@@ -430,6 +462,13 @@ double Calibrator::solve(const char* what)
     so.parameter_tolerance = 1e-12;
     so.num_threads = std::max(1, (int)std::thread::hardware_concurrency());
     so.logging_type = ceres::SILENT;
+    return so;
+}
+
+// One solve of the current problem; its final cost.
+double Calibrator::solve(const char* what)
+{
+    ceres::Solver::Options so = solver_options();
     Progress progress(active_corners(), spatial_ ? "px-equivalent" : "px");
     if (options_.progress) {
         so.callbacks.push_back(&progress);

@@ -46,6 +46,41 @@ bool heldout_residuals(const axc_params& params, const View& view, const Pose& s
     return true;
 }
 
+// The held-out part of r: each fold's views predicted by the model fitted to
+// the other views, their poses re-fitted from the full-data fit's.
+void cross_validate(const Observations& obs, const CalibrationOptions& options, const CalibrationResult& full,
+                    int folds, RowResult& r)
+{
+    double sum_sq = 0;
+    for (int k = 0; k < folds; ++k) {
+        Observations train = obs, test = obs;
+        train.views.clear();
+        test.views.clear();
+        std::vector<size_t> test_index;
+        for (size_t j = 0; j < obs.views.size(); ++j) {
+            if (int(j % folds) == k) {
+                test.views.push_back(obs.views[j]);
+                test_index.push_back(j);
+            } else {
+                train.views.push_back(obs.views[j]);
+            }
+        }
+        CalibrationResult fold;
+        try {
+            fold = calibrate(train, options);
+        } catch (const std::exception&) {
+            ++r.folds_failed;
+            continue;
+        }
+        for (size_t i = 0; i < test.views.size(); ++i) {
+            const size_t j = test_index[i];
+            if (!full.view_used[j]) continue;  // no starting pose: the full fit skipped it too
+            heldout_residuals(fold.params, test.views[i], full.poses[j], sum_sq, r.heldout_corners);
+        }
+    }
+    r.heldout_rms_px = r.heldout_corners ? std::sqrt(sum_sq / r.heldout_corners) : NAN;
+}
+
 }  // namespace
 
 std::vector<RowResult> compare_models(const Observations& obs, const std::vector<ModelRow>& rows, int folds)
@@ -69,34 +104,7 @@ std::vector<RowResult> compare_models(const Observations& obs, const std::vector
         }
         r.parameters = int(full.parameter_names.size());
         r.fit_rms_px = full.rms_px;
-        double sum_sq = 0;
-        for (int k = 0; k < folds; ++k) {
-            Observations train = obs, test = obs;
-            train.views.clear();
-            test.views.clear();
-            std::vector<size_t> test_index;
-            for (size_t j = 0; j < obs.views.size(); ++j) {
-                if (int(j % folds) == k) {
-                    test.views.push_back(obs.views[j]);
-                    test_index.push_back(j);
-                } else {
-                    train.views.push_back(obs.views[j]);
-                }
-            }
-            CalibrationResult fold;
-            try {
-                fold = calibrate(train, row.options);
-            } catch (const std::exception&) {
-                ++r.folds_failed;
-                continue;
-            }
-            for (size_t i = 0; i < test.views.size(); ++i) {
-                const size_t j = test_index[i];
-                if (!full.view_used[j]) continue;  // no starting pose: the full fit skipped it too
-                heldout_residuals(fold.params, test.views[i], full.poses[j], sum_sq, r.heldout_corners);
-            }
-        }
-        r.heldout_rms_px = r.heldout_corners ? std::sqrt(sum_sq / r.heldout_corners) : NAN;
+        cross_validate(obs, row.options, full, folds, r);
         out.push_back(r);
     }
     return out;
