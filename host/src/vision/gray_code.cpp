@@ -119,6 +119,141 @@ double fit_coordinate(const SampleGrid& grid, double u, double v, double lo, dou
     }
 }
 
+// The captures as the decoder reads them: grey levels, and which frame is
+// white, black, and each bit's pattern and inverse.
+struct Captures {
+    std::vector<std::vector<uint8_t>> grey;
+    int white = -1, black = -1;
+    std::vector<std::pair<int, int>> frame_of[2];  // (pattern, inverse) per axis and bit
+
+    double contrast(size_t i) const { return double(grey[size_t(white)][i]) - double(grey[size_t(black)][i]); }
+    // pattern - inverse of one bit at pixel i: its sign is the bit
+    double diff(int axis, int bit, size_t i) const
+    {
+        const auto& p = frame_of[axis][size_t(bit)];
+        return double(grey[size_t(p.first)][i]) - double(grey[size_t(p.second)][i]);
+    }
+};
+
+// The captures in grey with their frames indexed; std::invalid_argument if
+// they are not all one usable size or the sequence lacks a frame.
+Captures read_captures(const PatternSequence& seq, const std::vector<Image>& captures)
+{
+    const uint32_t W = captures[0].width, H = captures[0].height;
+    if (W < 2 || H < 2) throw std::invalid_argument("decode: captures are too small");
+    for (size_t k = 0; k < captures.size(); ++k) {
+        const Image& c = captures[k];
+        const size_t ch = c.format == AXC_PIXEL_GREY ? 1 : 3;
+        if (c.width != W || c.height != H)
+            throw std::invalid_argument("decode: capture " + std::to_string(k) + " is " + std::to_string(c.width) +
+                                        "x" + std::to_string(c.height) + ", capture 0 is " + std::to_string(W) +
+                                        "x" + std::to_string(H));
+        if (c.pixels.size() != ch * W * H) throw std::invalid_argument("decode: capture buffer size");
+    }
+    Captures c;
+    for (const Image& im : captures) c.grey.push_back(to_grey(im));
+    for (int axis = 0; axis < 2; ++axis) c.frame_of[axis].assign(size_t(seq.bits[axis]), {-1, -1});
+    for (size_t k = 0; k < seq.frames.size(); ++k) {
+        const PatternFrame& f = seq.frames[k];
+        if (f.kind == PatternFrame::White) c.white = int(k);
+        else if (f.kind == PatternFrame::Black) c.black = int(k);
+        else if (f.bit >= 0 && f.bit < seq.bits[f.axis]) {
+            auto& p = c.frame_of[f.axis][size_t(f.bit)];
+            (f.inverse ? p.second : p.first) = int(k);
+        }
+    }
+    if (c.white < 0 || c.black < 0) throw std::invalid_argument("decode: the sequence has no white or black frame");
+    for (int axis = 0; axis < 2; ++axis)
+        for (const auto& p : c.frame_of[axis])
+            if (p.first < 0 || p.second < 0) throw std::invalid_argument("decode: a bit lacks its pattern or inverse");
+    return c;
+}
+
+// Step 1, per pixel of one axis: the code cell (-1: none), every bit decided
+// with a margin except at most one — the bit of the cell boundary the pixel
+// sits on, which is harmless (flipping it gives the neighbouring cell).
+std::vector<int32_t> decode_cells(const PatternSequence& seq, const Captures& c, int axis, size_t n,
+                                  const DecodeOptions& o)
+{
+    std::vector<int32_t> cell(n, -1);
+    const uint32_t cells = cells_along(seq, axis);
+    for (size_t i = 0; i < n; ++i) {
+        const double contrast = c.contrast(i);
+        if (contrast < o.min_contrast) continue;
+        const double margin = std::max(o.min_margin, o.bit_margin * contrast);
+        uint32_t g = 0;
+        int undecided = 0, which = 0;
+        for (int bit = seq.bits[axis] - 1; bit >= 0; --bit) {
+            const double v = c.diff(axis, bit, i);
+            if (v > 0) g |= 1u << bit;
+            if (std::fabs(v) < margin) {
+                ++undecided;
+                which = bit;
+            }
+        }
+        const uint32_t k = gray_decode(g);
+        if (undecided > 1 || k >= cells) continue;
+        if (undecided == 1) {
+            const uint32_t k2 = gray_decode(g ^ (1u << which));
+            if (k2 >= cells || (k2 + 1 != k && k + 1 != k2)) continue;
+        }
+        cell[i] = int32_t(k);
+    }
+    return cell;
+}
+
+// Step 2, the cell boundaries of one axis between neighbouring pixels: the
+// zero crossing of (pattern - inverse) of the bit that changes there,
+// linearly interpolated; pattern and inverse blur alike, so the crossing is
+// the edge whatever the blur, contrast and vignetting.
+SampleGrid boundary_samples(const PatternSequence& seq, const Captures& c, const std::vector<int32_t>& cell, int axis,
+                            uint32_t W, uint32_t H)
+{
+    SampleGrid grid(W, H);
+    auto pair = [&](size_t a, size_t b, double ua, double va, double ub, double vb) {
+        const int32_t ca = cell[a], cb = cell[b];
+        if (ca < 0 || cb < 0 || (ca - cb != 1 && cb - ca != 1)) return;
+        const uint32_t hi = uint32_t(std::max(ca, cb));
+        const uint32_t changed = gray_encode(hi) ^ gray_encode(hi - 1);
+        int bit = 0;
+        while (!((changed >> bit) & 1u)) ++bit;
+        const double da = c.diff(axis, bit, a), db = c.diff(axis, bit, b);
+        if (!((da > 0 && db < 0) || (da < 0 && db > 0))) return;
+        const double t = da / (da - db);
+        grid.add({float(ua + t * (ub - ua)), float(va + t * (vb - va)), float(double(hi) * seq.cell_px - 0.5)});
+    };
+    for (uint32_t v = 0; v < H; ++v)
+        for (uint32_t u = 0; u < W; ++u) {
+            const size_t i = size_t(v) * W + u;
+            if (u + 1 < W) pair(i, i + 1, u, v, u + 1, v);
+            if (v + 1 < H) pair(i, i + W, u, v, u, v + 1);
+        }
+    return grid;
+}
+
+// Step 3, the refined coordinate on the step grid: for every pixel with a
+// cell in both axes, each axis fitted to the boundary samples around it.
+void refine_coordinates(const PatternSequence& seq, const SampleGrid grids[2], const DecodeOptions& o,
+                        DecodedScreen& d)
+{
+    std::vector<Sample> buf;
+    const double cell_px = seq.cell_px;
+    for (uint32_t v = 0; v < d.height; v += uint32_t(o.step))
+        for (uint32_t u = 0; u < d.width; u += uint32_t(o.step)) {
+            const size_t i = size_t(v) * d.width + u;
+            if (d.cell[0][i] < 0 || d.cell[1][i] < 0) continue;
+            double xy[2];
+            for (int axis = 0; axis < 2; ++axis) {
+                const double lo = d.cell[axis][i] * cell_px - 0.5, hi = lo + cell_px;
+                xy[axis] = fit_coordinate(grids[axis], u, v, lo, hi, cell_px, o.max_fit_radius_px, buf);
+            }
+            if (std::isnan(xy[0]) || std::isnan(xy[1])) continue;
+            d.x[i] = float(xy[0]);
+            d.y[i] = float(xy[1]);
+            ++d.refined_pixels;
+        }
+}
+
 }  // namespace
 
 uint32_t gray_encode(uint32_t n) { return n ^ (n >> 1); }
@@ -272,126 +407,19 @@ DecodedScreen decode_patterns(const PatternSequence& seq, const std::vector<Imag
         throw std::invalid_argument("decode: " + std::to_string(captures.size()) + " captures for " +
                                     std::to_string(seq.frames.size()) + " patterns");
     if (o.step < 1 || o.max_fit_radius_px < 4) throw std::invalid_argument("decode: bad options");
-    const uint32_t W = captures[0].width, H = captures[0].height;
-    if (W < 2 || H < 2) throw std::invalid_argument("decode: captures are too small");
-    for (size_t k = 0; k < captures.size(); ++k) {
-        const Image& c = captures[k];
-        const size_t ch = c.format == AXC_PIXEL_GREY ? 1 : 3;
-        if (c.width != W || c.height != H)
-            throw std::invalid_argument("decode: capture " + std::to_string(k) + " is " + std::to_string(c.width) +
-                                        "x" + std::to_string(c.height) + ", capture 0 is " + std::to_string(W) +
-                                        "x" + std::to_string(H));
-        if (c.pixels.size() != ch * W * H) throw std::invalid_argument("decode: capture buffer size");
-    }
-    std::vector<std::vector<uint8_t>> grey;
-    for (const Image& c : captures) grey.push_back(to_grey(c));
-
-    // frame indices: white, black, and (pattern, inverse) per axis and bit
-    int white = -1, black = -1;
-    std::vector<std::pair<int, int>> frame_of[2];
-    for (int axis = 0; axis < 2; ++axis) frame_of[axis].assign(size_t(seq.bits[axis]), {-1, -1});
-    for (size_t k = 0; k < seq.frames.size(); ++k) {
-        const PatternFrame& f = seq.frames[k];
-        if (f.kind == PatternFrame::White) white = int(k);
-        else if (f.kind == PatternFrame::Black) black = int(k);
-        else if (f.bit >= 0 && f.bit < seq.bits[f.axis]) {
-            auto& p = frame_of[f.axis][size_t(f.bit)];
-            (f.inverse ? p.second : p.first) = int(k);
-        }
-    }
-    if (white < 0 || black < 0) throw std::invalid_argument("decode: the sequence has no white or black frame");
-    for (int axis = 0; axis < 2; ++axis)
-        for (const auto& p : frame_of[axis])
-            if (p.first < 0 || p.second < 0) throw std::invalid_argument("decode: a bit lacks its pattern or inverse");
-    auto diff = [&](int axis, int bit, size_t i) {
-        const auto& p = frame_of[axis][size_t(bit)];
-        return double(grey[size_t(p.first)][i]) - double(grey[size_t(p.second)][i]);
-    };
+    const Captures c = read_captures(seq, captures);
 
     DecodedScreen d;
-    d.width = W;
-    d.height = H;
-    const size_t n = size_t(W) * H;
+    d.width = captures[0].width;
+    d.height = captures[0].height;
+    const size_t n = size_t(d.width) * d.height;
     d.x.assign(n, NAN);
     d.y.assign(n, NAN);
-
-    // 1. per pixel and axis: the Gray code, every bit decided with a margin
-    // except at most one — the bit of the cell boundary the pixel sits on,
-    // which is harmless (flipping it gives the neighbouring cell)
-    for (int axis = 0; axis < 2; ++axis) {
-        std::vector<int32_t>& cell = d.cell[axis];
-        cell.assign(n, -1);
-        const uint32_t cells = cells_along(seq, axis);
-        for (size_t i = 0; i < n; ++i) {
-            const double contrast = double(grey[size_t(white)][i]) - double(grey[size_t(black)][i]);
-            if (contrast < o.min_contrast) continue;
-            const double margin = std::max(o.min_margin, o.bit_margin * contrast);
-            uint32_t g = 0;
-            int undecided = 0, which = 0;
-            for (int bit = seq.bits[axis] - 1; bit >= 0; --bit) {
-                const double v = diff(axis, bit, i);
-                if (v > 0) g |= 1u << bit;
-                if (std::fabs(v) < margin) {
-                    ++undecided;
-                    which = bit;
-                }
-            }
-            const uint32_t c = gray_decode(g);
-            if (undecided > 1 || c >= cells) continue;
-            if (undecided == 1) {
-                const uint32_t c2 = gray_decode(g ^ (1u << which));
-                if (c2 >= cells || (c2 + 1 != c && c + 1 != c2)) continue;
-            }
-            cell[i] = int32_t(c);
-        }
-    }
+    for (int axis = 0; axis < 2; ++axis) d.cell[axis] = decode_cells(seq, c, axis, n, o);
     for (size_t i = 0; i < n; ++i) d.valid_pixels += d.cell[0][i] >= 0 && d.cell[1][i] >= 0;
-
-    // 2. cell boundaries between neighbouring pixels: the zero crossing of
-    // (pattern - inverse) of the bit that changes there, linearly
-    // interpolated; pattern and inverse blur alike, so the crossing is the
-    // edge whatever the blur, contrast and vignetting
-    std::vector<SampleGrid> grids{SampleGrid(W, H), SampleGrid(W, H)};
-    for (int axis = 0; axis < 2; ++axis) {
-        const std::vector<int32_t>& cell = d.cell[axis];
-        auto pair = [&](size_t a, size_t b, double ua, double va, double ub, double vb) {
-            const int32_t ca = cell[a], cb = cell[b];
-            if (ca < 0 || cb < 0 || (ca - cb != 1 && cb - ca != 1)) return;
-            const uint32_t hi = uint32_t(std::max(ca, cb));
-            const uint32_t changed = gray_encode(hi) ^ gray_encode(hi - 1);
-            int bit = 0;
-            while (!((changed >> bit) & 1u)) ++bit;
-            const double da = diff(axis, bit, a), db = diff(axis, bit, b);
-            if (!((da > 0 && db < 0) || (da < 0 && db > 0))) return;
-            const double t = da / (da - db);
-            grids[size_t(axis)].add({float(ua + t * (ub - ua)), float(va + t * (vb - va)),
-                                     float(double(hi) * seq.cell_px - 0.5)});
-        };
-        for (uint32_t v = 0; v < H; ++v)
-            for (uint32_t u = 0; u < W; ++u) {
-                const size_t i = size_t(v) * W + u;
-                if (u + 1 < W) pair(i, i + 1, u, v, u + 1, v);
-                if (v + 1 < H) pair(i, i + W, u, v, u, v + 1);
-            }
-    }
-
-    // 3. the refined coordinate on the step grid
-    std::vector<Sample> buf;
-    const double cell_px = seq.cell_px;
-    for (uint32_t v = 0; v < H; v += uint32_t(o.step))
-        for (uint32_t u = 0; u < W; u += uint32_t(o.step)) {
-            const size_t i = size_t(v) * W + u;
-            if (d.cell[0][i] < 0 || d.cell[1][i] < 0) continue;
-            double xy[2];
-            for (int axis = 0; axis < 2; ++axis) {
-                const double lo = d.cell[axis][i] * cell_px - 0.5, hi = lo + cell_px;
-                xy[axis] = fit_coordinate(grids[size_t(axis)], u, v, lo, hi, cell_px, o.max_fit_radius_px, buf);
-            }
-            if (std::isnan(xy[0]) || std::isnan(xy[1])) continue;
-            d.x[i] = float(xy[0]);
-            d.y[i] = float(xy[1]);
-            ++d.refined_pixels;
-        }
+    const SampleGrid grids[2] = {boundary_samples(seq, c, d.cell[0], 0, d.width, d.height),
+                                 boundary_samples(seq, c, d.cell[1], 1, d.width, d.height)};
+    refine_coordinates(seq, grids, o, d);
     return d;
 }
 
