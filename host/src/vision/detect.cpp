@@ -312,6 +312,60 @@ bool detect_checkerboard(const cv::Mat& grey, const BoardSpec& board, const Dete
     return true;
 }
 
+// Keeps the markers whose id passes `keep`.
+template <class Keep>
+void keep_markers(std::vector<std::vector<cv::Point2f>>& markers, std::vector<int>& ids, Keep keep)
+{
+    std::vector<std::vector<cv::Point2f>> m2;
+    std::vector<int> i2;
+    for (size_t k = 0; k < ids.size(); ++k)
+        if (keep(ids[k])) {
+            m2.push_back(markers[k]);
+            i2.push_back(ids[k]);
+        }
+    markers.swap(m2);
+    ids.swap(i2);
+}
+
+// A marker id seen more than once: a second board when many are (false with
+// `reason`), a misread marker (grazing views, the rim) when one or two are.
+// The copies of a misread id cannot be told apart: all of them are dropped.
+bool drop_repeated(std::vector<std::vector<cv::Point2f>>& markers, std::vector<int>& ids, std::string& reason)
+{
+    std::map<int, int> seen;
+    for (int id : ids) seen[id]++;
+    int repeated = 0;
+    for (const auto& e : seen) repeated += e.second > 1;
+    if (repeated > std::max<int>(2, int(seen.size()) / 5)) {
+        reason = "board found twice (" + std::to_string(repeated) + " markers seen more than once)";
+        return false;
+    }
+    keep_markers(markers, ids, [&](int id) { return seen[id] == 1; });
+    return true;
+}
+
+// The board's markers in the image, each id once; false with `reason` if
+// there is none or the board is seen twice.
+bool find_board_markers(const cv::Mat& grey, const cv::Ptr<cv::aruco::CharucoBoard>& cb,
+                        std::vector<std::vector<cv::Point2f>>& markers, std::vector<int>& ids, std::string& reason)
+{
+    cv::Ptr<cv::aruco::DetectorParameters> params = cv::aruco::DetectorParameters::create();
+    std::vector<std::vector<cv::Point2f>> rejected;
+    cv::aruco::detectMarkers(grey, cb->dictionary, markers, ids, params, rejected);
+    // Markers of the dictionary that are not on this board (other objects,
+    // another board) say nothing about this one.
+    const int board_markers = int(cb->ids.size());
+    keep_markers(markers, ids, [&](int id) { return id >= 0 && id < board_markers; });
+    if (!drop_repeated(markers, ids, reason)) return false;
+    if (!ids.empty()) cv::aruco::refineDetectedMarkers(grey, cb, markers, ids, rejected);
+    if (!drop_repeated(markers, ids, reason)) return false;
+    if (ids.empty()) {
+        reason = "board not found (no marker of the board)";
+        return false;
+    }
+    return true;
+}
+
 bool detect_charuco(const cv::Mat& grey, const BoardSpec& board, const DetectOptions& o, Grid& grid,
                     std::string& reason)
 {
@@ -320,54 +374,9 @@ bool detect_charuco(const cv::Mat& grey, const BoardSpec& board, const DetectOpt
     const cv::Ptr<cv::aruco::Dictionary> dict = cv::aruco::getPredefinedDictionary(dict_id);
     const cv::Ptr<cv::aruco::CharucoBoard> cb = cv::aruco::CharucoBoard::create(
         board.cols + 1, board.rows + 1, float(board.square_m), float(board.marker_m), dict);
-    cv::Ptr<cv::aruco::DetectorParameters> params = cv::aruco::DetectorParameters::create();
-    std::vector<std::vector<cv::Point2f>> markers, rejected;
+    std::vector<std::vector<cv::Point2f>> markers;
     std::vector<int> ids;
-    cv::aruco::detectMarkers(grey, dict, markers, ids, params, rejected);
-    // Markers of the dictionary that are not on this board (other objects,
-    // another board) say nothing about this one.
-    const int board_markers = int(cb->ids.size());
-    {
-        std::vector<std::vector<cv::Point2f>> m2;
-        std::vector<int> i2;
-        for (size_t k = 0; k < ids.size(); ++k)
-            if (ids[k] >= 0 && ids[k] < board_markers) {
-                m2.push_back(markers[k]);
-                i2.push_back(ids[k]);
-            }
-        markers.swap(m2);
-        ids.swap(i2);
-    }
-    // A marker id seen more than once: a second board when many are, a
-    // misread marker (grazing views, the rim) when one or two are. The
-    // copies of a misread id cannot be told apart: all of them are dropped.
-    auto drop_repeated = [&](void) {
-        std::map<int, int> seen;
-        for (int id : ids) seen[id]++;
-        int repeated = 0;
-        for (const auto& e : seen) repeated += e.second > 1;
-        if (repeated > std::max<int>(2, int(seen.size()) / 5)) {
-            reason = "board found twice (" + std::to_string(repeated) + " markers seen more than once)";
-            return false;
-        }
-        std::vector<std::vector<cv::Point2f>> m2;
-        std::vector<int> i2;
-        for (size_t k = 0; k < ids.size(); ++k)
-            if (seen[ids[k]] == 1) {
-                m2.push_back(markers[k]);
-                i2.push_back(ids[k]);
-            }
-        markers.swap(m2);
-        ids.swap(i2);
-        return true;
-    };
-    if (!drop_repeated()) return false;
-    if (!ids.empty()) cv::aruco::refineDetectedMarkers(grey, cb, markers, ids, rejected);
-    if (!drop_repeated()) return false;
-    if (ids.empty()) {
-        reason = "board not found (no marker of the board)";
-        return false;
-    }
+    if (!find_board_markers(grey, cb, markers, ids, reason)) return false;
     std::vector<cv::Point2f> cc;
     std::vector<int> cids;
     cv::aruco::interpolateCornersCharuco(markers, ids, grey, cb, cc, cids);
