@@ -28,6 +28,16 @@ int64_t monotonic_ns()
     return int64_t(ts.tv_sec) * 1000000000 + ts.tv_nsec;
 }
 
+// The descriptor of mmap capture buffer `index`, as QUERYBUF, QBUF and DQBUF take it.
+v4l2_buffer mmap_buffer(uint32_t index)
+{
+    v4l2_buffer b{};
+    b.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+    b.memory = V4L2_MEMORY_MMAP;
+    b.index = index;
+    return b;
+}
+
 std::string open_advice(int error)
 {
     switch (error) {
@@ -269,10 +279,7 @@ void V4l2Camera::start(unsigned count)
     // The driver may grant fewer (or more) buffers than asked: use what it gave.
     buffers_.assign(rb.count, Buffer{});
     for (uint32_t i = 0; i < rb.count; ++i) {
-        v4l2_buffer b{};
-        b.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-        b.memory = V4L2_MEMORY_MMAP;
-        b.index = i;
+        v4l2_buffer b = mmap_buffer(i);
         if (xioctl(VIDIOC_QUERYBUF, &b) != 0) {
             const int e = errno;
             unmap_all();
@@ -287,10 +294,7 @@ void V4l2Camera::start(unsigned count)
         buffers_[i] = {p, b.length};
     }
     for (uint32_t i = 0; i < rb.count; ++i) {
-        v4l2_buffer b{};
-        b.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-        b.memory = V4L2_MEMORY_MMAP;
-        b.index = i;
+        v4l2_buffer b = mmap_buffer(i);
         if (xioctl(VIDIOC_QBUF, &b) != 0) {
             const int e = errno;
             unmap_all();
@@ -341,9 +345,7 @@ Wait V4l2Camera::next(int timeout_ms, Frame& frame)
         fail("poll", errno);
     }
     if (r == 0) return Wait::timeout;
-    v4l2_buffer b{};
-    b.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-    b.memory = V4L2_MEMORY_MMAP;
+    v4l2_buffer b = mmap_buffer(0);  // the driver fills in the index
     if (xioctl(VIDIOC_DQBUF, &b) != 0) {
         const int e = errno;
         if (e == EAGAIN) return Wait::again;  // woken without a filled buffer
@@ -379,10 +381,7 @@ Wait V4l2Camera::next(int timeout_ms, Frame& frame)
 void V4l2Camera::release(const Frame& frame)
 {
     if (!streaming_ || frame.index < 0 || size_t(frame.index) >= buffers_.size()) return;
-    v4l2_buffer b{};
-    b.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-    b.memory = V4L2_MEMORY_MMAP;
-    b.index = uint32_t(frame.index);
+    v4l2_buffer b = mmap_buffer(uint32_t(frame.index));
     if (xioctl(VIDIOC_QBUF, &b) != 0) fail("VIDIOC_QBUF", errno);
 }
 
