@@ -70,73 +70,23 @@ double background(const double d[3])
 
 void check_options(const ChartRenderOptions& o)
 {
-    if (o.supersampling < 1 || o.supersampling > 16) throw std::invalid_argument("render: supersampling must be 1..16");
-    if (!(o.blur_sigma_px >= 0) || o.blur_sigma_px > 20) throw std::invalid_argument("render: blur sigma must be 0..20 px");
-    if (!(o.noise_sigma >= 0) || o.noise_sigma > 100) throw std::invalid_argument("render: noise sigma must be 0..100");
-    if (!(o.vignetting >= 0 && o.vignetting <= 1)) throw std::invalid_argument("render: vignetting must be 0..1");
+    check_image_formation(o);
     if (!(o.margin_squares >= 0) || o.margin_squares > 100)
         throw std::invalid_argument("render: margin must be 0..100 squares");
 }
 
 }  // namespace
 
-// ---- the camera -------------------------------------------------------------------
-
-ChartCamera chart_camera(const TruthLens& lens)
-{
-    auto model = std::make_shared<const TruthModel>(lens);
-    ChartCamera c;
-    c.ray = [model](const double pixel[2], double origin[3], double direction[3]) {
-        return model->unproject(pixel, origin, direction);
-    };
-    c.width = uint32_t(lens.image_width);
-    c.height = uint32_t(lens.image_height);
-    c.cx = lens.cx;
-    c.cy = lens.cy;
-    double far = 0;  // the image corner farthest from the principal point
-    for (double u : {-0.5, lens.image_width - 0.5})
-        for (double v : {-0.5, lens.image_height - 0.5}) far = std::max(far, std::hypot(u - lens.cx, v - lens.cy));
-    c.vignetting_radius_px = std::min(lens.image_circle_px, far);
-    return c;
-}
-
 // ---- the renderer -----------------------------------------------------------------
 
 struct ChartRenderer::Impl {
-    ChartCamera cam;
+    PixelRays rays;  // the camera and its pixel-centre rays
     BoardSpec board;
-    int threads = 1;
-    // Per pixel centre: origin (3) and direction (3), floats; valid flag.
-    std::vector<float> rays;
-    std::vector<uint8_t> valid;
-    // ChArUco: OpenCV's drawn board, kTexel px per square, row 0 at chart Y = -square.
+    // ChArUco: OpenCV's drawn board, texel_per_square px per square, row 0 at chart Y = -square.
     cv::Mat charuco;
     int texel_per_square = 0;
 
-    // The ray through a sub-pixel position: bilinear between the cached
-    // pixel-centre rays, or the camera itself where a neighbour is missing.
-    bool ray_at(double px, double py, double o[3], double d[3]) const
-    {
-        const double fx = std::floor(px), fy = std::floor(py);
-        const long x0 = long(fx), y0 = long(fy);
-        if (x0 >= 0 && y0 >= 0 && x0 + 1 < long(cam.width) && y0 + 1 < long(cam.height)) {
-            const size_t i00 = size_t(y0) * cam.width + size_t(x0), i10 = i00 + 1, i01 = i00 + cam.width,
-                         i11 = i01 + 1;
-            if (valid[i00] && valid[i10] && valid[i01] && valid[i11]) {
-                const double a = px - fx, b = py - fy;
-                const double w00 = (1 - a) * (1 - b), w10 = a * (1 - b), w01 = (1 - a) * b, w11 = a * b;
-                const float *r00 = &rays[6 * i00], *r10 = &rays[6 * i10], *r01 = &rays[6 * i01],
-                            *r11 = &rays[6 * i11];
-                for (int k = 0; k < 3; ++k) {
-                    o[k] = w00 * r00[k] + w10 * r10[k] + w01 * r01[k] + w11 * r11[k];
-                    d[k] = w00 * r00[k + 3] + w10 * r10[k + 3] + w01 * r01[k + 3] + w11 * r11[k + 3];
-                }
-                return true;
-            }
-        }
-        const double p[2] = {px, py};
-        return cam.ray(p, o, d);
-    }
+    Impl(const ChartCamera& camera, const BoardSpec& b, int threads) : rays(camera, threads), board(b) {}
 
     // Grey level of the printed chart at chart (X, Y), or -1 off the paper.
     double chart_level(double X, double Y, double margin) const
@@ -187,18 +137,11 @@ struct ChartRenderer::Impl {
 };
 
 ChartRenderer::ChartRenderer(const ChartCamera& camera, const BoardSpec& board, int threads)
-    : impl_(new Impl)
+    : impl_(new Impl(camera, board, threads))
 {
     Impl& m = *impl_;
-    if (!camera.ray) throw std::invalid_argument("render: the camera has no ray function");
-    if (camera.width < 2 || camera.height < 2 || camera.width > 20000 || camera.height > 20000)
-        throw std::invalid_argument("render: image size must be 2..20000 px");
     if (board.cols < 2 || board.rows < 2 || !(board.square_m > 0) || !std::isfinite(board.square_m))
         throw std::invalid_argument("render: bad board");
-    m.cam = camera;
-    m.board = board;
-    m.threads = threads > 0 ? threads : std::max(1, int(std::thread::hardware_concurrency()));
-
     if (board.kind == BoardSpec::Charuco) {
         const int dict = aruco_dictionary_id(board.dictionary);
         if (dict < 0) throw std::invalid_argument("render: unknown dictionary " + board.dictionary);
@@ -231,68 +174,50 @@ ChartRenderer::ChartRenderer(const ChartCamera& camera, const BoardSpec& board, 
                  0, 1);
         if (m.charuco.type() != CV_8UC1) throw std::runtime_error("render: unexpected ChArUco image type");
     }
-
-    cache_pixel_rays(camera, m.threads, m.rays, m.valid);
 }
 
 ChartRenderer::~ChartRenderer() = default;
 
-const ChartCamera& ChartRenderer::camera() const { return impl_->cam; }
+const ChartCamera& ChartRenderer::camera() const { return impl_->rays.camera; }
 
 Image ChartRenderer::render(const Pose& pose, const ChartRenderOptions& o) const
 {
     check_options(o);
     const Impl& m = *impl_;
-    const uint32_t W = m.cam.width, H = m.cam.height;
+    const uint32_t W = m.rays.camera.width, H = m.rays.camera.height;
     const size_t n = size_t(W) * H;
     double Rt[9];
     for (int i = 0; i < 3; ++i)
         for (int j = 0; j < 3; ++j) Rt[3 * i + j] = pose.R[3 * j + i];
     const double* t = pose.t.data();
-    for (double v : pose.R)
-        if (!std::isfinite(v)) throw std::invalid_argument("render: pose is not finite");
-    for (double v : pose.t)
-        if (!std::isfinite(v)) throw std::invalid_argument("render: pose is not finite");
+    check_pose(pose);
 
     // 1. one sample at each pixel centre (NaN where the camera sees nothing)
     // and the chart point it sees (NaN off the paper's front)
     std::vector<float> centre(n), hits(2 * n);
-    parallel_rows(H, m.threads, [&](uint32_t y0, uint32_t y1) {
+    parallel_rows(H, m.rays.threads, [&](uint32_t y0, uint32_t y1) {
         for (size_t i = size_t(y0) * W; i < size_t(y1) * W; ++i) {
-            if (!m.valid[i]) {
+            if (!m.rays.valid[i]) {
                 centre[i] = hits[2 * i] = hits[2 * i + 1] = NAN;
                 continue;
             }
-            const double oo[3] = {m.rays[6 * i], m.rays[6 * i + 1], m.rays[6 * i + 2]};
-            const double dd[3] = {m.rays[6 * i + 3], m.rays[6 * i + 4], m.rays[6 * i + 5]};
+            double oo[3], dd[3];
+            m.rays.at(i, oo, dd);
             centre[i] = float(m.shade(oo, dd, Rt, t, o.margin_squares, &hits[2 * i]));
         }
     });
     // A supersample between four pixel centres that all see the paper's
-    // front: its chart point interpolated bilinearly between theirs (the
-    // pixel -> chart map is smooth: the error is ~1e-4 px), else its own ray.
+    // front: its chart point interpolated between theirs, else its own ray.
     auto sample = [&](double px, double py) {
-        const double fx = std::floor(px), fy = std::floor(py);
-        const long x0 = long(fx), y0 = long(fy);
-        if (x0 >= 0 && y0 >= 0 && x0 + 1 < long(W) && y0 + 1 < long(H)) {
-            const size_t i00 = size_t(y0) * W + size_t(x0);
-            const float *h00 = &hits[2 * i00], *h10 = h00 + 2, *h01 = &hits[2 * (i00 + W)], *h11 = h01 + 2;
-            if (!std::isnan(h00[0]) && !std::isnan(h10[0]) && !std::isnan(h01[0]) && !std::isnan(h11[0])) {
-                const double a = px - fx, b = py - fy;
-                const double w00 = (1 - a) * (1 - b), w10 = a * (1 - b), w01 = (1 - a) * b, w11 = a * b;
-                const double X = w00 * h00[0] + w10 * h10[0] + w01 * h01[0] + w11 * h11[0];
-                const double Y = w00 * h00[1] + w10 * h10[1] + w01 * h01[1] + w11 * h11[1];
-                return m.chart_level(X, Y, o.margin_squares);
-            }
-        }
-        double oo[3], dd[3];
+        double XY[2], oo[3], dd[3];
+        if (interpolate_hits(hits, W, H, px, py, XY)) return m.chart_level(XY[0], XY[1], o.margin_squares);
         // samples the camera does not see count as black: the rim is anti-aliased too
-        return m.ray_at(px, py, oo, dd) ? m.shade(oo, dd, Rt, t, o.margin_squares) : 0.0;
+        return m.rays.interpolated(px, py, oo, dd) ? m.shade(oo, dd, Rt, t, o.margin_squares) : 0.0;
     };
 
     // 2. the mean over the pixel's area, 3. optical blur, 4. vignetting,
     // 5. noise, 8 bits (render_raster.hpp)
-    return finish_grey(supersample(W, H, centre, o.supersampling, m.threads, sample), m.cam, o, m.threads);
+    return finish_grey(supersample(W, H, centre, o.supersampling, m.rays.threads, sample), m.rays.camera, o, m.rays.threads);
 }
 
 // ---- conveniences ----------------------------------------------------------------
@@ -328,23 +253,10 @@ void render_session(const SynthResult& session, const BoardSpec& board, const Ch
         const Pose* pose;
     };
     std::vector<Job> jobs;
-    for (size_t k = 0; k < truth.poses.size(); ++k) {
-        std::string name;
-        if (k < truth.view_names.size() && !truth.view_names[k].empty()) name = truth.view_names[k];
-        else if (k < session.observations.views.size() && !session.observations.views[k].name.empty())
-            name = session.observations.views[k].name;
-        else {
-            char buf[32];
-            std::snprintf(buf, sizeof buf, "view_%03zu", k);
-            name = buf;
-        }
-        jobs.push_back({name, &truth.poses[k]});
-    }
+    for (size_t k = 0; k < truth.poses.size(); ++k) jobs.push_back({view_file_name(session, k), &truth.poses[k]});
     if (heldout)
         for (const HeldOutView& h : truth.heldout_views) jobs.push_back({h.name, &h.pose});
-    for (const Job& j : jobs)
-        if (j.name.empty() || j.name.find('/') != std::string::npos || j.name == "." || j.name == "..")
-            throw std::runtime_error("render: unusable view name '" + j.name + "'");
+    for (const Job& j : jobs) check_view_file_name(j.name);
 
     const std::filesystem::path images = std::filesystem::path(dir) / "images";
     std::error_code ec;

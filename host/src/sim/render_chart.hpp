@@ -1,8 +1,8 @@
 // render_chart.hpp — rendered calibration-chart images with exact ground
 // truth: a checkerboard or ChArUco board (board.hpp) printed on white paper,
 // at a chart pose (session.hpp), seen through a camera given by its pixel rays
-// (render.hpp's PixelRay, so a non-central lens's viewpoint shift is in the
-// picture), in front of a lightly textured mid-grey background.
+// (chart_camera.hpp's ChartCamera, so a non-central lens's viewpoint shift is
+// in the picture), in front of a lightly textured mid-grey background.
 //
 // Image formation (docs/rendering.md): N x N ray samples over each pixel's
 // area -> intersection with the chart plane Z = 0 -> texture (analytic squares,
@@ -23,35 +23,16 @@
 
 #include "core/session.hpp"
 #include "io/image_io.hpp"
-#include "sim/render.hpp"
+#include "sim/chart_camera.hpp"
 #include "sim/synth.hpp"
 #include "vision/board.hpp"
 
 namespace axcam {
 
-struct ChartRenderOptions {
-    int supersampling = 4;        // samples per pixel along each axis, 1..16
-    double blur_sigma_px = 0.6;   // Gaussian optical blur; 0: none
-    double noise_sigma = 2.0;     // Gaussian noise, grey levels (independent of the level); 0: none
-    double vignetting = 0.35;     // brightness lost at the vignetting radius (0..1), smooth falloff
-    uint64_t seed = 1;            // noise seed
+// The image formation (chart_camera.hpp) and the paper around the pattern.
+struct ChartRenderOptions : ImageFormation {
     double margin_squares = 1.0;  // white paper around the pattern, in squares
 };
-
-// The camera that takes the pictures: its pixel rays, image size and the
-// vignetting centre and radius (the principal point and the image circle, or
-// the half diagonal of a rectilinear lens; <= 0: no vignetting).
-struct ChartCamera {
-    PixelRay ray;
-    uint32_t width = 0, height = 0;
-    double cx = 0, cy = 0;
-    double vignetting_radius_px = 0;
-};
-
-// A ground-truth lens as a ChartCamera (TruthModel::unproject, vignetting
-// about (cx, cy) with the image circle as radius, or the half diagonal if it
-// is smaller). The returned camera keeps its own copy of the model.
-ChartCamera chart_camera(const TruthLens& lens);
 
 // Renders views of one board through one camera; caches the camera's rays
 // (one per pixel centre, about 24 bytes per pixel), so reuse it for many

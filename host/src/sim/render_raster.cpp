@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
+#include <stdexcept>
 #include <thread>
 
 #include <opencv2/imgproc.hpp>
@@ -47,6 +49,22 @@ bool flat_at(const std::vector<float>& centre, uint32_t W, uint32_t H, uint32_t 
 
 }  // namespace
 
+void check_image_formation(const ImageFormation& o)
+{
+    if (o.supersampling < 1 || o.supersampling > 16) throw std::invalid_argument("render: supersampling must be 1..16");
+    if (!(o.blur_sigma_px >= 0) || o.blur_sigma_px > 20) throw std::invalid_argument("render: blur sigma must be 0..20 px");
+    if (!(o.noise_sigma >= 0) || o.noise_sigma > 100) throw std::invalid_argument("render: noise sigma must be 0..100");
+    if (!(o.vignetting >= 0 && o.vignetting <= 1)) throw std::invalid_argument("render: vignetting must be 0..1");
+}
+
+void check_pose(const Pose& pose)
+{
+    for (double v : pose.R)
+        if (!std::isfinite(v)) throw std::invalid_argument("render: pose is not finite");
+    for (double v : pose.t)
+        if (!std::isfinite(v)) throw std::invalid_argument("render: pose is not finite");
+}
+
 void parallel_rows(uint32_t height, int threads, const std::function<void(uint32_t, uint32_t)>& work)
 {
     constexpr uint32_t kBlock = 16;
@@ -64,8 +82,12 @@ void parallel_rows(uint32_t height, int threads, const std::function<void(uint32
     for (std::thread& t : pool) t.join();
 }
 
-void cache_pixel_rays(const ChartCamera& camera, int threads, std::vector<float>& rays, std::vector<uint8_t>& valid)
+PixelRays::PixelRays(const ChartCamera& cam, int threads_wanted) : camera(cam)
 {
+    if (!camera.ray) throw std::invalid_argument("render: the camera has no ray function");
+    if (camera.width < 2 || camera.height < 2 || camera.width > 20000 || camera.height > 20000)
+        throw std::invalid_argument("render: image size must be 2..20000 px");
+    threads = threads_wanted > 0 ? threads_wanted : std::max(1, int(std::thread::hardware_concurrency()));
     const size_t n = size_t(camera.width) * camera.height;
     rays.assign(6 * n, 0.0f);
     valid.assign(n, 0);
@@ -86,6 +108,50 @@ void cache_pixel_rays(const ChartCamera& camera, int threads, std::vector<float>
                 valid[i] = 1;
             }
     });
+}
+
+void PixelRays::at(size_t i, double o[3], double d[3]) const
+{
+    for (int k = 0; k < 3; ++k) {
+        o[k] = rays[6 * i + k];
+        d[k] = rays[6 * i + 3 + k];
+    }
+}
+
+bool PixelRays::interpolated(double px, double py, double o[3], double d[3]) const
+{
+    const double fx = std::floor(px), fy = std::floor(py);
+    const long x0 = long(fx), y0 = long(fy);
+    if (x0 >= 0 && y0 >= 0 && x0 + 1 < long(camera.width) && y0 + 1 < long(camera.height)) {
+        const size_t i00 = size_t(y0) * camera.width + size_t(x0), i10 = i00 + 1, i01 = i00 + camera.width, i11 = i01 + 1;
+        if (valid[i00] && valid[i10] && valid[i01] && valid[i11]) {
+            const double a = px - fx, b = py - fy;
+            const double w00 = (1 - a) * (1 - b), w10 = a * (1 - b), w01 = (1 - a) * b, w11 = a * b;
+            const float *r00 = &rays[6 * i00], *r10 = &rays[6 * i10], *r01 = &rays[6 * i01], *r11 = &rays[6 * i11];
+            for (int k = 0; k < 3; ++k) {
+                o[k] = w00 * r00[k] + w10 * r10[k] + w01 * r01[k] + w11 * r11[k];
+                d[k] = w00 * r00[k + 3] + w10 * r10[k + 3] + w01 * r01[k + 3] + w11 * r11[k + 3];
+            }
+            return true;
+        }
+    }
+    const double p[2] = {px, py};
+    return camera.ray(p, o, d);
+}
+
+bool interpolate_hits(const std::vector<float>& hits, uint32_t W, uint32_t H, double px, double py, double xy[2])
+{
+    const double fx = std::floor(px), fy = std::floor(py);
+    const long x0 = long(fx), y0 = long(fy);
+    if (!(x0 >= 0 && y0 >= 0 && x0 + 1 < long(W) && y0 + 1 < long(H))) return false;
+    const size_t i00 = size_t(y0) * W + size_t(x0);
+    const float *h00 = &hits[2 * i00], *h10 = h00 + 2, *h01 = &hits[2 * (i00 + W)], *h11 = h01 + 2;
+    if (std::isnan(h00[0]) || std::isnan(h10[0]) || std::isnan(h01[0]) || std::isnan(h11[0])) return false;
+    const double a = px - fx, b = py - fy;
+    const double w00 = (1 - a) * (1 - b), w10 = a * (1 - b), w01 = (1 - a) * b, w11 = a * b;
+    xy[0] = w00 * h00[0] + w10 * h10[0] + w01 * h01[0] + w11 * h11[0];
+    xy[1] = w00 * h00[1] + w10 * h10[1] + w01 * h01[1] + w11 * h11[1];
+    return true;
 }
 
 cv::Mat supersample(uint32_t W, uint32_t H, const std::vector<float>& centre, int N, int threads,
@@ -119,7 +185,7 @@ cv::Mat supersample(uint32_t W, uint32_t H, const std::vector<float>& centre, in
     return img;
 }
 
-Image finish_grey(cv::Mat img, const ChartCamera& cam, const ChartRenderOptions& o, int threads)
+Image finish_grey(cv::Mat img, const ChartCamera& cam, const ImageFormation& o, int threads)
 {
     const uint32_t W = uint32_t(img.cols), H = uint32_t(img.rows);
     if (o.blur_sigma_px > 0)
@@ -148,6 +214,23 @@ Image finish_grey(cv::Mat img, const ChartCamera& cam, const ChartRenderOptions&
         }
     });
     return out;
+}
+
+std::string view_file_name(const SynthResult& session, size_t k)
+{
+    const Truth& truth = session.truth;
+    if (k < truth.view_names.size() && !truth.view_names[k].empty()) return truth.view_names[k];
+    if (k < session.observations.views.size() && !session.observations.views[k].name.empty())
+        return session.observations.views[k].name;
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "view_%03zu", k);
+    return buf;
+}
+
+void check_view_file_name(const std::string& name)
+{
+    if (name.empty() || name.find('/') != std::string::npos || name == "." || name == "..")
+        throw std::runtime_error("render: unusable view name '" + name + "'");
 }
 
 }  // namespace axcam

@@ -30,11 +30,10 @@ constexpr double kRoom = 45;             // what the camera sees past the screen
 }  // namespace
 
 struct ScreenRenderer::Impl {
-    ChartCamera cam;
+    PixelRays rays;  // the camera and its pixel-centre rays
     ScreenSpec screen;
-    int threads = 1;
-    std::vector<float> rays;  // origin (3) and direction (3) per pixel centre
-    std::vector<uint8_t> valid;
+
+    Impl(const ChartCamera& camera, const ScreenSpec& s, int threads) : rays(camera, threads), screen(s) {}
 
     // Camera-frame ray -> screen px on the plane's front; false otherwise.
     bool hit(const double o[3], const double d[3], const Pose& pose, double xy[2]) const
@@ -63,50 +62,39 @@ struct ScreenRenderer::Impl {
     }
 };
 
-ScreenRenderer::ScreenRenderer(const ChartCamera& camera, const ScreenSpec& screen, int threads) : impl_(new Impl)
+ScreenRenderer::ScreenRenderer(const ChartCamera& camera, const ScreenSpec& screen, int threads)
+    : impl_(new Impl(camera, screen, threads))
 {
-    Impl& m = *impl_;
-    if (!camera.ray) throw std::invalid_argument("render: the camera has no ray function");
-    if (camera.width < 2 || camera.height < 2 || camera.width > 20000 || camera.height > 20000)
-        throw std::invalid_argument("render: image size must be 2..20000 px");
     if (screen.width_px < 2 || screen.height_px < 2 || !(screen.width_m > 0) || !(screen.height_m > 0) ||
         !std::isfinite(screen.width_m) || !std::isfinite(screen.height_m))
         throw std::invalid_argument("render: bad screen");
-    m.cam = camera;
-    m.screen = screen;
-    m.threads = threads > 0 ? threads : std::max(1, int(std::thread::hardware_concurrency()));
-    cache_pixel_rays(camera, m.threads, m.rays, m.valid);
 }
 
 ScreenRenderer::~ScreenRenderer() = default;
 
-const ChartCamera& ScreenRenderer::camera() const { return impl_->cam; }
+const ChartCamera& ScreenRenderer::camera() const { return impl_->rays.camera; }
 const ScreenSpec& ScreenRenderer::screen() const { return impl_->screen; }
 
 bool ScreenRenderer::screen_point(const Pose& pose, double u, double v, double xy[2]) const
 {
     const double p[2] = {u, v};
     double o[3], d[3];
-    return impl_->cam.ray(p, o, d) && impl_->hit(o, d, pose, xy);
+    return impl_->rays.camera.ray(p, o, d) && impl_->hit(o, d, pose, xy);
 }
 
 ScreenRenderer::Prepared ScreenRenderer::prepare(const Pose& pose) const
 {
     const Impl& m = *impl_;
-    for (double v : pose.R)
-        if (!std::isfinite(v)) throw std::invalid_argument("render: pose is not finite");
-    for (double v : pose.t)
-        if (!std::isfinite(v)) throw std::invalid_argument("render: pose is not finite");
+    check_pose(pose);
     Prepared p;
     p.pose = pose;
-    const size_t n = size_t(m.cam.width) * m.cam.height;
-    p.hits.assign(2 * n, NAN);
-    parallel_rows(m.cam.height, m.threads, [&](uint32_t y0, uint32_t y1) {
-        for (size_t i = size_t(y0) * m.cam.width; i < size_t(y1) * m.cam.width; ++i) {
-            if (!m.valid[i]) continue;
-            const double o[3] = {m.rays[6 * i], m.rays[6 * i + 1], m.rays[6 * i + 2]};
-            const double d[3] = {m.rays[6 * i + 3], m.rays[6 * i + 4], m.rays[6 * i + 5]};
-            double xy[2];
+    const ChartCamera& cam = m.rays.camera;
+    p.hits.assign(2 * size_t(cam.width) * cam.height, NAN);
+    parallel_rows(cam.height, m.rays.threads, [&](uint32_t y0, uint32_t y1) {
+        for (size_t i = size_t(y0) * cam.width; i < size_t(y1) * cam.width; ++i) {
+            if (!m.rays.valid[i]) continue;
+            double o[3], d[3], xy[2];
+            m.rays.at(i, o, d);
             if (m.hit(o, d, pose, xy)) {
                 p.hits[2 * i] = float(xy[0]);
                 p.hits[2 * i + 1] = float(xy[1]);
@@ -116,14 +104,12 @@ ScreenRenderer::Prepared ScreenRenderer::prepare(const Pose& pose) const
     return p;
 }
 
-Image ScreenRenderer::render(const Prepared& at, const Image& img, const ChartRenderOptions& o) const
+Image ScreenRenderer::render(const Prepared& at, const Image& img, const ImageFormation& o) const
 {
     const Impl& m = *impl_;
-    const uint32_t W = m.cam.width, H = m.cam.height;
+    const uint32_t W = m.rays.camera.width, H = m.rays.camera.height;
     const size_t n = size_t(W) * H;
-    if (o.supersampling < 1 || o.supersampling > 16 || !(o.blur_sigma_px >= 0) || o.blur_sigma_px > 20 ||
-        !(o.noise_sigma >= 0) || o.noise_sigma > 100 || !(o.vignetting >= 0 && o.vignetting <= 1))
-        throw std::invalid_argument("render: bad options");
+    check_image_formation(o);
     if (img.format != AXC_PIXEL_GREY || img.width != m.screen.width_px || img.height != m.screen.height_px ||
         img.pixels.size() != size_t(img.width) * img.height)
         throw std::invalid_argument("render: the screen image must be GREY at the screen's size");
@@ -132,7 +118,7 @@ Image ScreenRenderer::render(const Prepared& at, const Image& img, const ChartRe
     // 1. one sample per pixel centre: NaN where the camera sees nothing
     std::vector<float> centre(n, NAN);
     for (size_t i = 0; i < n; ++i) {
-        if (!m.valid[i]) continue;
+        if (!m.rays.valid[i]) continue;
         const double xy[2] = {at.hits[2 * i], at.hits[2 * i + 1]};
         centre[i] = std::isnan(xy[0]) ? float(kRoom) : float(m.level(xy, img));
     }
@@ -140,32 +126,21 @@ Image ScreenRenderer::render(const Prepared& at, const Image& img, const ChartRe
     // pixel centres around it where all see the plane (the map is smooth),
     // else its own ray
     auto sample = [&](double px, double py) {
-        const double fx = std::floor(px), fy = std::floor(py);
-        const long x0 = long(fx), y0 = long(fy);
-        if (x0 >= 0 && y0 >= 0 && x0 + 1 < long(W) && y0 + 1 < long(H)) {
-            const size_t i00 = size_t(y0) * W + size_t(x0);
-            const float *h00 = &at.hits[2 * i00], *h10 = h00 + 2, *h01 = &at.hits[2 * (i00 + W)], *h11 = h01 + 2;
-            if (!std::isnan(h00[0]) && !std::isnan(h10[0]) && !std::isnan(h01[0]) && !std::isnan(h11[0])) {
-                const double a = px - fx, b = py - fy;
-                const double w00 = (1 - a) * (1 - b), w10 = a * (1 - b), w01 = (1 - a) * b, w11 = a * b;
-                const double xy[2] = {w00 * h00[0] + w10 * h10[0] + w01 * h01[0] + w11 * h11[0],
-                                      w00 * h00[1] + w10 * h10[1] + w01 * h01[1] + w11 * h11[1]};
-                return m.level(xy, img);
-            }
-        }
+        double xy[2], oo[3], dd[3];
+        if (interpolate_hits(at.hits, W, H, px, py, xy)) return m.level(xy, img);
         const double p[2] = {px, py};
-        double oo[3], dd[3], xy[2];
-        if (!m.cam.ray(p, oo, dd)) return 0.0;  // unseen samples are black: the rim is anti-aliased
+        if (!m.rays.camera.ray(p, oo, dd)) return 0.0;  // unseen samples are black: the rim is anti-aliased
         return m.hit(oo, dd, at.pose, xy) ? m.level(xy, img) : kRoom;
     };
 
     // 2. the mean over the pixel's area, 3. blur, 4. vignetting, 5. noise,
     // 8 bits: as for charts (render_raster.hpp)
-    return finish_grey(supersample(W, H, centre, o.supersampling, m.threads, sample), m.cam, o, m.threads);
+    return finish_grey(supersample(W, H, centre, o.supersampling, m.rays.threads, sample), m.rays.camera, o,
+                       m.rays.threads);
 }
 
 void render_session_patterns(const SynthResult& session, const ScreenSpec& screen, uint32_t min_stripe_px,
-                             const ChartRenderOptions& options, const std::string& dir)
+                             const ImageFormation& options, const std::string& dir)
 {
     const PatternSequence seq = make_pattern_sequence(screen.width_px, screen.height_px, min_stripe_px);
     std::vector<Image> frames;
@@ -174,21 +149,13 @@ void render_session_patterns(const SynthResult& session, const ScreenSpec& scree
     const ScreenRenderer renderer(chart_camera(truth.lens), screen);
     namespace fs = std::filesystem;
     for (size_t j = 0; j < truth.poses.size(); ++j) {
-        std::string name;
-        if (j < truth.view_names.size()) name = truth.view_names[j];
-        if (name.empty() && j < session.observations.views.size()) name = session.observations.views[j].name;
-        if (name.empty()) {
-            char buf[32];
-            std::snprintf(buf, sizeof buf, "view_%03zu", j);
-            name = buf;
-        }
-        if (name.find('/') != std::string::npos || name == "." || name == "..")
-            throw std::runtime_error("render: unusable view name '" + name + "'");
+        const std::string name = view_file_name(session, j);
+        check_view_file_name(name);
         const fs::path out = fs::path(dir) / "patterns" / name;
         write_text_atomic((out / "patterns.json").string(), pattern_sequence_json(seq));  // creates the folder
         const ScreenRenderer::Prepared at = renderer.prepare(truth.poses[j]);
         for (size_t k = 0; k < frames.size(); ++k) {
-            ChartRenderOptions o = options;
+            ImageFormation o = options;
             o.seed = options.seed ^ (uint64_t(j) * 1000003u + k);
             write_png((out / seq.frames[k].file).string(), renderer.render(at, frames[k], o));
         }

@@ -1,10 +1,10 @@
 // render_screen.hpp — what a camera sees of a flat screen showing an image
 // (e.g. a Gray-code pattern, gray_code.hpp) at a pose, through a camera given
-// by its pixel rays (render_chart.hpp's ChartCamera, e.g. chart_camera() of a
+// by its pixel rays (chart_camera.hpp's ChartCamera, e.g. chart_camera() of a
 // ground-truth lens). The same image formation as render_chart.hpp: ray
 // samples over each pixel's area -> screen plane -> screen pixel (sharp
 // squares, nearest) -> mean -> Gaussian blur -> vignetting -> noise -> 8-bit
-// GREY, with ChartRenderOptions (margin_squares is not used).
+// GREY, with chart_camera.hpp's ImageFormation options.
 //
 // The screen lies in the chart frame (Z = 0, emitting towards -Z like the
 // chart's front): screen pixel (i, j)'s centre at (i * pitch_x, j * pitch_y),
@@ -19,7 +19,7 @@
 
 #include "core/session.hpp"
 #include "io/image_io.hpp"
-#include "sim/render_chart.hpp"
+#include "sim/chart_camera.hpp"
 #include "sim/synth.hpp"
 
 namespace axcam {
@@ -49,7 +49,7 @@ public:
 
     // GREY image of `screen_image` (GREY, the screen's size) shown at the
     // prepared pose; throws std::invalid_argument for bad options or image.
-    Image render(const Prepared& at, const Image& screen_image, const ChartRenderOptions& options) const;
+    Image render(const Prepared& at, const Image& screen_image, const ImageFormation& options) const;
 
     // The exact screen point (screen px) of the ray of camera pixel (u, v),
     // on the plane (also beyond the active area); false if the ray misses the
@@ -69,6 +69,6 @@ private:
 // j with noise seed options.seed ^ (j * 1000003 + k). One progress line per
 // view on stderr. Throws std::runtime_error if a file cannot be written.
 void render_session_patterns(const SynthResult& session, const ScreenSpec& screen, uint32_t min_stripe_px,
-                             const ChartRenderOptions& options, const std::string& dir);
+                             const ImageFormation& options, const std::string& dir);
 
 }  // namespace axcam
