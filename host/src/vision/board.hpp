@@ -14,6 +14,20 @@
 //       markers of MARKER metres (default 0.7 * SQUARE) from OpenCV's predefined
 //       dictionary DICT (default DICT_5X5_1000); corners of a partly seen board
 //       are labelled by the markers around them.
+//
+// Adding a board type:
+//   1. here: a BoardSpec::Kind, its spec string in parse_board (board.cpp) and
+//      in the list above; corner_x/corner_y if its corners lie otherwise;
+//   2. vision/detect.cpp: detect_<kind>() filling the Grid, called from
+//      detect_view (validation and orientation as for the others);
+//   3. sim/render_chart.cpp: its texture in ChartRenderer::Impl::chart_level
+//      (drawn once in the constructor if it is not analytic);
+//   4. capture/capture_session.cpp parses --board and calls detect_view: no
+//      change unless the kind needs more;
+//   5. the CLI help: detect (cli/cmd_calibrate.cpp), capture --board
+//      (cli/cmd_capture.cpp), synth --render (cli/cmd_session.cpp);
+//   6. tests: tests/host/test_detect.cpp, test_render_chart.cpp;
+//   7. docs/detection.md (method, validation) and docs/rendering.md (texture).
 #pragma once
 
 #include <string>
