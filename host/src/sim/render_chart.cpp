@@ -2,29 +2,20 @@
 #include "sim/render_chart.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <future>
-#include <random>
 #include <stdexcept>
-#include <thread>
 
 #include <opencv2/aruco/charuco.hpp>
-#include <opencv2/imgproc.hpp>
 
-#include "axcam_map.h"
-#include "core/rng.hpp"
 #include "sim/render_raster.hpp"
-#include "sim/truth_lens.hpp"
 
 namespace axcam {
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // Grey levels of the scene before vignetting and noise.
 constexpr double kBlack = 25, kWhite = 225;  // printed squares and paper

@@ -2,18 +2,12 @@
 #include "sim/render_screen.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <functional>
 #include <stdexcept>
-#include <thread>
-
-#include <opencv2/imgproc.hpp>
 
 #include "axcam_map.h"
-#include "core/rng.hpp"
 #include "io/json_io.hpp"
 #include "sim/render_raster.hpp"
 #include "vision/gray_code.hpp"
