@@ -19,6 +19,8 @@
 #include <Eigen/Dense>
 #pragma GCC diagnostic pop
 
+#include "calib/radial_constraint.hpp"
+
 namespace axcam {
 
 namespace {
@@ -37,19 +39,16 @@ struct RadialFit {
 // its radial line. ok = false for a degenerate view.
 bool fit_view(const View& view, const double centre[2], double scale_px, RadialFit& out)
 {
-    RadialSystem sys;
-    if (!radial_system(view, centre, scale_px, sys).empty()) return false;
     const size_t n = view.corners.size();
+    if (n < 8) return false;
+    RadialSystem sys;
+    if (rejected(radial_system(view, centre, scale_px, sys))) return false;
     const double X0 = sys.X0, Y0 = sys.Y0, s = sys.s;
     const Eigen::MatrixXd& base = sys.A;
     Eigen::VectorXd w = Eigen::VectorXd::Ones((Eigen::Index)n);
     Eigen::VectorXd h;
     for (int round = 0; round <= kReweight; ++round) {
-        const Eigen::MatrixXd A = w.asDiagonal() * base;
-        Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
-        const Eigen::VectorXd sv = svd.singularValues();
-        if (!(sv(4) > 1e-8 * sv(0))) return false;
-        h = svd.matrixV().col(5);
+        if (!radial_null_vector(w.asDiagonal() * base, h)) return false;
         // New weights 1/|(P1, P2)|, normalised to mean 1 (only ratios matter).
         double sum = 0;
         for (size_t i = 0; i < n; ++i) {

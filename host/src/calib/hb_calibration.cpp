@@ -6,7 +6,8 @@
 // ±sqrt(1 - (σ2/σ1)²) v2 (DESIGN.md's corrected Tezaur (21)); the sign of the
 // first two rows from s > 0 (points in front along their rays), the sign of
 // (r31, r32) — the 4 rotations R, DR, RD, DRD reduce to these two signs — from
-// the joint system. Then the first two rows of (14c), with g = t_d:
+// the joint system. (11)-(12) are radial_constraint.hpp's, shared with
+// Tezaur's start (linear_init.cpp). Then the first two rows of (14c), with g = t_d:
 //     f_d S1 − x t3 + x g_d = x S3,   f_d S2 − y t3 + y g_d = y S3,
 // S = (R11 X + R12 Y + t1, R21 X + R22 Y + t2, r31 X + r32 Y), t3 = μ_v − (r31 X0 + r32 Y0),
 // one linear least-squares problem for every f_d, g_d and t3 (i.e. μ_v).
@@ -16,7 +17,6 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
-#include <sstream>
 #include <stdexcept>
 
 // GCC 12 reports false -Wmaybe-uninitialized inside Eigen's triangular products.
@@ -24,6 +24,9 @@
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <Eigen/Dense>
 #pragma GCC diagnostic pop
+
+#include "calib/radial_constraint.hpp"
+#include "core/model_math.hpp"
 
 namespace axcam {
 
@@ -90,99 +93,32 @@ struct Sample {
     double S1, S2, S3;  // S3 for sign +1; sign -1 negates it
 };
 
+// A view after (11)-(12) (radial_constraint.hpp): M̄ scaled to a rotation's
+// rows, the sign of (r31, r32) and its correspondences as Samples.
 struct ViewFit {
-    double B[4] = {0, 0, 0, 0};  // R11 R12 R21 R22
-    double t12[2] = {0, 0};      // t1 t2, m
-    double c[2] = {0, 0};        // (r31, r32) for sign +1
-    double Q0[2] = {0, 0};       // chart point on the optical axis (right null space of M̄)
+    RadialPose radial;
+    Eigen::Vector2d Q0 = Eigen::Vector2d::Zero();  // chart point on the optical axis (right null space of M̄)
     bool q0_finite = false;
     int sign = 1;
     std::vector<Sample> samples;
 };
 
-}  // namespace
-
-std::string radial_system(const View& view, const double centre[2], double scale_px, RadialSystem& sys)
+// (11)-(12) for one view. Rejected for too few correspondences (< 8), too
+// few in front along their rays or away from the distortion centre, or what
+// radial_pose() rejects.
+Rejection fit_view(const View& view, const double centre[2], double rho_ref, ViewFit& fit)
 {
     const size_t n = view.corners.size();
     if (n < 8) return "too few correspondences (" + std::to_string(n) + " < 8)";
-    // Normalise: chart points centred and scaled; image points only scaled,
-    // since (11) needs the origin at the distortion centre.
-    double X0 = 0, Y0 = 0;
-    for (const Corner& k : view.corners) X0 += k.X, Y0 += k.Y;
-    X0 /= (double)n;
-    Y0 /= (double)n;
-    Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
-    for (const Corner& k : view.corners) {
-        const Eigen::Vector2d e(k.X - X0, k.Y - Y0);
-        cov += e * e.transpose();
-    }
-    if (!(cov.determinant() > 1e-8 * cov.trace() * cov.trace())) return "chart points are collinear";
-    const double s = std::sqrt(cov.trace() / (double)n);
-
-    // (11): x (R21 X + R22 Y + t2) - y (R11 X + R12 Y + t1) = 0, h = (R11 R12 t1 R21 R22 t2).
-    sys.A.resize((Eigen::Index)n, 6);
-    for (size_t i = 0; i < n; ++i) {
-        const Corner& k = view.corners[i];
-        const double Xh = (k.X - X0) / s, Yh = (k.Y - Y0) / s;
-        const double x = (k.u - centre[0]) / scale_px, y = (k.v - centre[1]) / scale_px;
-        sys.A.row((Eigen::Index)i) << -y * Xh, -y * Yh, -y, x * Xh, x * Yh, x;
-    }
-    sys.X0 = X0;
-    sys.Y0 = Y0;
-    sys.s = s;
-    return "";
-}
-
-namespace {
-
-// (11)-(12) for one view. Returns "" or why the view is unusable.
-std::string radial_constraint(const View& view, const double centre[2], double rho_ref, ViewFit& g)
-{
-    RadialSystem sys;
-    const std::string why = radial_system(view, centre, rho_ref, sys);
-    if (!why.empty()) return why;
-    const Eigen::MatrixXd& A = sys.A;
-    const double X0 = sys.X0, Y0 = sys.Y0, s = sys.s;
-    const size_t n = view.corners.size();
-    Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
-    const Eigen::VectorXd sv = svd.singularValues();
-    if (!(sv(4) > 1e-8 * sv(0))) return "the radial constraint (11) has rank < 5";
-    const Eigen::VectorXd h = svd.matrixV().col(5);
-    // Back to the chart's own coordinates (a common factor 1/s is dropped).
-    Eigen::Matrix2d M2;
-    M2 << h(0), h(1), h(3), h(4);
-    const Eigen::Vector2d m3(s * h(2) - h(0) * X0 - h(1) * Y0, s * h(5) - h(3) * X0 - h(4) * Y0);
-
-    // (12): lambda M2 is the block of a rotation iff lambda = +-1/s1, and then
-    // (r31, r32) = +-sqrt(1 - (s2/s1)^2) v2 (I - B^T B = c c^T).
-    Eigen::JacobiSVD<Eigen::Matrix2d> svd2(M2, Eigen::ComputeFullV);
-    const double s1 = svd2.singularValues()(0), s2 = svd2.singularValues()(1);
-    if (!(s1 > 0)) return "no rotation block in the solution of (11)";
-    double lambda = 1.0 / s1;
-    // Sign of the first two rows (R vs DR): s > 0 along the rays, i.e.
-    // (P1, P2) . (x, y) > 0 for the correspondences.
-    double votes = 0;
-    for (const Corner& k : view.corners) {
-        const double P1 = M2(0, 0) * k.X + M2(0, 1) * k.Y + m3(0);
-        const double P2 = M2(1, 0) * k.X + M2(1, 1) * k.Y + m3(1);
-        votes += P1 * (k.u - centre[0]) + P2 * (k.v - centre[1]) > 0 ? 1 : -1;
-    }
-    if (votes < 0) lambda = -lambda;
-    if (std::fabs(votes) < 0.8 * (double)n) return "no sign of M̄ puts the correspondences in front along their rays";
-    const Eigen::Matrix2d B = lambda * M2;
-    const Eigen::Vector2d t12 = lambda * m3;
-    const double c_norm = std::sqrt(std::max(0.0, 1.0 - (s2 / s1) * (s2 / s1)));
-    const Eigen::Vector2d v2 = svd2.matrixV().col(1);
-    g.B[0] = B(0, 0), g.B[1] = B(0, 1), g.B[2] = B(1, 0), g.B[3] = B(1, 1);
-    g.t12[0] = t12(0), g.t12[1] = t12(1);
-    g.c[0] = c_norm * v2(0), g.c[1] = c_norm * v2(1);
+    const Rejection why = radial_pose(view, centre, rho_ref, fit.radial);
+    if (rejected(why)) return why;
+    const RadialPose& r = fit.radial;
+    if (r.votes < 0.8 * (double)n) return "no sign of M̄ puts the correspondences in front along their rays";
     // t_v0: B Q0 + t12 = 0. Far away (chart nearly parallel to the axis) it is
     // not needed: the system uses t3, mu only reports it.
-    if (s2 > 1e-6 * s1) {
-        const Eigen::Vector2d q0 = -B.inverse() * t12;
-        g.Q0[0] = q0(0), g.Q0[1] = q0(1);
-        g.q0_finite = true;
+    if (r.sigma2 > 1e-6 * r.sigma1) {
+        fit.Q0 = -r.B.inverse() * r.t12;
+        fit.q0_finite = true;
     }
     for (const Corner& k : view.corners) {
         Sample p;
@@ -190,12 +126,12 @@ std::string radial_constraint(const View& view, const double centre[2], double r
         p.y = k.v - centre[1];
         p.rho = std::hypot(p.x, p.y);
         if (!(p.rho > 1e-6 * rho_ref)) continue;  // no radial direction at the centre
-        p.S1 = g.B[0] * k.X + g.B[1] * k.Y + g.t12[0];
-        p.S2 = g.B[2] * k.X + g.B[3] * k.Y + g.t12[1];
-        p.S3 = g.c[0] * k.X + g.c[1] * k.Y;
-        g.samples.push_back(p);
+        p.S1 = r.B(0, 0) * k.X + r.B(0, 1) * k.Y + r.t12(0);
+        p.S2 = r.B(1, 0) * k.X + r.B(1, 1) * k.Y + r.t12(1);
+        p.S3 = r.c(0) * k.X + r.c(1) * k.Y;
+        fit.samples.push_back(p);
     }
-    if (g.samples.size() < 8) return "too few correspondences away from the distortion centre";
+    if (fit.samples.size() < 8) return "too few correspondences away from the distortion centre";
     return "";
 }
 
@@ -266,31 +202,31 @@ void rows_14c(const Sample& p, int sign, const std::vector<Term>& f, const std::
 // Sign of (r31, r32) from the view alone: (14c) with a central even f of
 // degree 2 or 4 and the sign that gives f(0) > 0. Flipping the sign maps a
 // solution (f, t3) to (-f, -t3) exactly, so one solve decides.
-bool provisional_sign(ViewFit& g, double rho_ref)
+bool provisional_sign(ViewFit& fit, double rho_ref)
 {
     Basis basis;
     basis.rho_ref = rho_ref;
-    basis.f_powers = g.samples.size() >= 12 ? std::vector<int>{0, 2, 4} : std::vector<int>{0, 2};
+    basis.f_powers = fit.samples.size() >= 12 ? std::vector<int>{0, 2, 4} : std::vector<int>{0, 2};
     basis.columns = (int)basis.f_powers.size();
     NormalEquations ne(basis.columns + 1);
     std::vector<Term> f, gt;
-    for (const Sample& p : g.samples) {
+    for (const Sample& p : fit.samples) {
         basis.terms(p.rho, f, gt);
         rows_14c(p, 1, f, gt, basis.columns, false, [&](const std::vector<Term>& r, double b) { ne.add(r, b); });
     }
     Eigen::VectorXd x;
     if (!ne.solve(x, nullptr)) return false;
-    g.sign = x(0) > 0 ? 1 : -1;
+    fit.sign = x(0) > 0 ? 1 : -1;
     return true;
 }
 
 // Cost of one view's rows for a sign of (r31, r32), with f and g fixed at x
 // and the view's own t3 free (1-D least squares).
-double view_cost(const ViewFit& g, int sign, const Basis& basis, const Eigen::VectorXd& x, bool radial)
+double view_cost(const ViewFit& fit, int sign, const Basis& basis, const Eigen::VectorXd& x, bool radial)
 {
     double aa = 0, ar = 0, rr = 0;
     std::vector<Term> f, gt;
-    for (const Sample& p : g.samples) {
+    for (const Sample& p : fit.samples) {
         if (!basis.terms(p.rho, f, gt)) continue;
         rows_14c(p, sign, f, gt, -1, radial, [&](const std::vector<Term>& row, double b) {
             double known = 0, a = 0;
@@ -305,18 +241,18 @@ double view_cost(const ViewFit& g, int sign, const Basis& basis, const Eigen::Ve
     return aa > 0 ? rr - ar * ar / aa : rr;
 }
 
-double tilt(const ViewFit& g) { return std::hypot(g.c[0], g.c[1]); }
+double tilt(const ViewFit& fit) { return std::hypot(fit.radial.c(0), fit.radial.c(1)); }
 
 // The DISCRETE knots: k bin_px for every interval [k, k + 1) holding at
 // least min_bin_points correspondences (both ends); g columns for all but
 // the gauge knot.
-void choose_bins(const std::vector<ViewFit>& geometry, const std::vector<size_t>& used, const HbOptions& o,
+void choose_bins(const std::vector<ViewFit>& fits, const std::vector<size_t>& used, const HbOptions& o,
                  Basis& basis, std::vector<std::string>& warnings)
 {
     std::map<int, int> count;  // interval -> correspondences
     std::map<int, double> weight;  // knot -> sum of its hat weights
     for (size_t j : used)
-        for (const Sample& p : geometry[j].samples) {
+        for (const Sample& p : fits[j].samples) {
             const double u = p.rho / basis.bin_px;
             const int k = (int)std::floor(u);
             ++count[k];
@@ -372,53 +308,11 @@ void check_options(const HbOptions& o)
     }
 }
 
-}  // namespace
 
-double correspondence_radius(const Observations& obs, const double given_centre[2], double given_rho_ref,
-                             const char* who, double centre[2])
+// The columns of f_d and t_d: POLYNOMIAL's powers now; DISCRETE's bins are
+// chosen with the views in use (choose_bins).
+Basis unknowns(const HbOptions& o, double rho_ref)
 {
-    centre[0] = std::isfinite(given_centre[0]) ? given_centre[0] : 0.5 * (obs.image_width - 1);
-    centre[1] = std::isfinite(given_centre[1]) ? given_centre[1] : 0.5 * (obs.image_height - 1);
-    double rho_ref = given_rho_ref > 0 ? given_rho_ref : 0.0;
-    for (const View& v : obs.views)
-        for (const Corner& k : v.corners) {
-            if (!std::isfinite(k.X) || !std::isfinite(k.Y) || !std::isfinite(k.u) || !std::isfinite(k.v))
-                throw std::runtime_error(std::string(who) + ": non-finite correspondence in view '" + v.name + "'");
-            if (!(given_rho_ref > 0)) rho_ref = std::max(rho_ref, std::hypot(k.u - centre[0], k.v - centre[1]));
-        }
-    if (!(rho_ref > 0)) throw std::runtime_error(std::string(who) + ": no correspondences away from the centre");
-    return rho_ref;
-}
-
-HbResult hb_calibrate(const Observations& obs, const HbOptions& o)
-{
-    check_options(o);
-    HbResult out;
-    out.form = o.form;
-    out.noncentral = o.noncentral;
-    const double rho_ref = correspondence_radius(obs, o.centre, o.rho_ref, "hb_calibrate", out.centre);
-    out.rho_ref = rho_ref;
-
-    // Per view: (11)-(12) and the provisional sign of (r31, r32).
-    const size_t V = obs.views.size();
-    std::vector<ViewFit> geometry(V);
-    std::vector<size_t> used;
-    out.view_used.assign(V, false);
-    out.poses.assign(V, Pose());
-    out.mu.assign(V, std::numeric_limits<double>::quiet_NaN());
-    auto skip = [&](size_t j, const std::string& why) {
-        out.warnings.push_back("view '" + obs.views[j].name + "' skipped: " + why);
-    };
-    for (size_t j = 0; j < V; ++j) {
-        std::string why = radial_constraint(obs.views[j], out.centre, rho_ref, geometry[j]);
-        if (why.empty() && !provisional_sign(geometry[j], rho_ref)) why = "its own system (14c) is singular";
-        if (!why.empty()) {
-            skip(j, why);
-            continue;
-        }
-        used.push_back(j);
-    }
-
     Basis basis;
     basis.form = o.form;
     basis.noncentral = o.noncentral;
@@ -429,58 +323,104 @@ HbResult hb_calibrate(const Observations& obs, const HbOptions& o)
         if (o.noncentral) basis.g_powers = o.shift_powers;
         basis.columns = (int)(basis.f_powers.size() + basis.g_powers.size());
     }
+    return basis;
+}
 
-    // The joint system: 2n x (D + V) central, 2n x (2D - 1 + V) non-central.
+// One run of HB: each view's fit of (11)-(12), the views in use, the
+// unknowns f_d, t_d and the joint solution x of (14c) (the columns of the
+// basis, then one t3 per view in use).
+struct HbSystem {
+    HbSystem(const Observations& obs, const HbOptions& o, double rho_ref, std::vector<std::string>& warnings)
+        : obs(obs), o(o), rho_ref(rho_ref), warnings(warnings), basis(unknowns(o, rho_ref))
+    {
+    }
+    const Observations& obs;
+    const HbOptions& o;
+    const double rho_ref;
+    std::vector<std::string>& warnings;  // one per skipped view or dropped bin
+    Basis basis;
+    std::vector<ViewFit> fits;           // per view
+    std::vector<size_t> used;
     Eigen::VectorXd x;
     double rms = 0;
-    auto solve = [&]() {
+
+    void skip(size_t j, const std::string& why)
+    {
+        warnings.push_back("view '" + obs.views[j].name + "' skipped: " + why);
+    }
+
+    // Per view: (11)-(12) and the provisional sign of (r31, r32).
+    void fit_views(const double centre[2])
+    {
+        fits.assign(obs.views.size(), ViewFit());
+        for (size_t j = 0; j < obs.views.size(); ++j) {
+            Rejection why = fit_view(obs.views[j], centre, rho_ref, fits[j]);
+            if (!rejected(why) && !provisional_sign(fits[j], rho_ref)) why = "its own system (14c) is singular";
+            if (rejected(why)) {
+                skip(j, why);
+                continue;
+            }
+            used.push_back(j);
+        }
+    }
+
+    // The joint system: 2n x (D + V) central, 2n x (2D - 1 + V) non-central.
+    void solve()
+    {
         if (used.size() < 3) {
             std::string msg = "hb_calibrate: " + std::to_string(used.size()) + " usable views, at least 3 needed";
-            for (const std::string& w : out.warnings) msg += "\n  " + w;
+            for (const std::string& w : warnings) msg += "\n  " + w;
             throw std::runtime_error(msg);
         }
         if (o.form == HbOptions::Form::discrete) {
             basis.f_bin.clear();
             basis.g_bin.clear();
             std::vector<std::string> notes;
-            choose_bins(geometry, used, o, basis, notes);
+            choose_bins(fits, used, o, basis, notes);
         }
         NormalEquations ne(basis.columns + (int)used.size());
         std::vector<Term> f, g;
         for (size_t u = 0; u < used.size(); ++u)
-            for (const Sample& p : geometry[used[u]].samples)
+            for (const Sample& p : fits[used[u]].samples)
                 if (basis.terms(p.rho, f, g))
-                    rows_14c(p, geometry[used[u]].sign, f, g, basis.columns + (int)u, o.radial_rows,
+                    rows_14c(p, fits[used[u]].sign, f, g, basis.columns + (int)u, o.radial_rows,
                              [&](const std::vector<Term>& r, double b) { ne.add(r, b); });
         if (!ne.solve(x, &rms))
             throw std::runtime_error("hb_calibrate: the joint system (14c) for f_d, t_d and mu_v is singular");
-    };
-    // Each view's sign is the one whose rows the joint f, g explain best;
-    // re-solve until none changes. Returns the views without a clear choice.
-    auto update_signs = [&](int& changed) {
+    }
+
+    // Each view's sign is the one whose rows the joint f, g explain best.
+    // Returns the views without a clear choice.
+    std::vector<size_t> update_signs(int& changed)
+    {
         std::vector<size_t> unclear;
         changed = 0;
         for (size_t j : used) {
-            ViewFit& g = geometry[j];
-            const double plus = view_cost(g, 1, basis, x, o.radial_rows);
-            const double minus = view_cost(g, -1, basis, x, o.radial_rows);
+            ViewFit& fit = fits[j];
+            const double plus = view_cost(fit, 1, basis, x, o.radial_rows);
+            const double minus = view_cost(fit, -1, basis, x, o.radial_rows);
             const int best = plus <= minus ? 1 : -1;
-            if (best != g.sign) ++changed;
-            g.sign = best;
+            if (best != fit.sign) ++changed;
+            fit.sign = best;
             const double lo = std::min(plus, minus), hi = std::max(plus, minus);
-            if (tilt(g) > kSmallTilt && !(hi > kClearRatio * lo)) unclear.push_back(j);
+            if (tilt(fit) > kSmallTilt && !(hi > kClearRatio * lo)) unclear.push_back(j);
         }
         return unclear;
-    };
-    solve();
-    std::vector<size_t> unclear;
-    for (int round = 0; round < 8; ++round) {
-        int changed = 0;
-        unclear = update_signs(changed);
-        if (changed == 0) break;
-        solve();
     }
-    if (!unclear.empty()) {
+
+    // The 4 rotations (R, DR, RD, DRD): solve, update the signs and re-solve
+    // until none changes; views without a clear choice are skipped.
+    void choose_rotations()
+    {
+        solve();
+        std::vector<size_t> unclear;
+        for (int round = 0; round < 8; ++round) {
+            int changed = 0;
+            unclear = update_signs(changed);
+            if (changed == 0) break;
+            solve();
+        }
+        if (unclear.empty()) return;
         for (size_t j : unclear) skip(j, "no clear choice among the 4 rotations (R, DR, RD, DRD)");
         std::vector<size_t> kept;
         for (size_t j : used)
@@ -488,63 +428,92 @@ HbResult hb_calibrate(const Observations& obs, const HbOptions& o)
         used = kept;
         solve();
     }
+
     // The joint choice is symmetric under flipping every view (f, t3, g -> -f,
     // -t3, -g): the axis looks forward, f > 0 in the innermost circle.
-    std::vector<Term> f0, g0;
-    double rho_min = 1e300;
-    for (size_t j : used)
-        for (const Sample& p : geometry[j].samples)
-            if (basis.terms(p.rho, f0, g0)) rho_min = std::min(rho_min, p.rho);
-    basis.terms(o.form == HbOptions::Form::polynomial ? 0.0 : rho_min, f0, g0);
-    double f_inner = 0;
-    for (const Term& t : f0) f_inner += t.value * x(t.col);
-    if (f_inner < 0) {
-        x = -x;
-        for (size_t j : used) geometry[j].sign = -geometry[j].sign;
-    }
-    if (!(std::fabs(f_inner) > 0)) throw std::runtime_error("hb_calibrate: f at the centre is 0");
-    out.rms = rms;
-
-    // Results: poses (t3 from the system; mu_v = t3 + r31 X0 + r32 Y0).
-    for (size_t u = 0; u < used.size(); ++u) {
-        const ViewFit& g = geometry[used[u]];
-        const Eigen::Vector3d r1(g.B[0], g.B[2], g.sign * g.c[0]);
-        const Eigen::Vector3d r2(g.B[1], g.B[3], g.sign * g.c[1]);
-        const Eigen::Vector3d r3 = r1.cross(r2);
-        Pose& p = out.poses[used[u]];
-        for (int i = 0; i < 3; ++i) {
-            p.R[3 * i + 0] = r1(i);
-            p.R[3 * i + 1] = r2(i);
-            p.R[3 * i + 2] = r3(i);
+    void look_forward()
+    {
+        std::vector<Term> f0, g0;
+        double rho_min = 1e300;
+        for (size_t j : used)
+            for (const Sample& p : fits[j].samples)
+                if (basis.terms(p.rho, f0, g0)) rho_min = std::min(rho_min, p.rho);
+        basis.terms(o.form == HbOptions::Form::polynomial ? 0.0 : rho_min, f0, g0);
+        double f_inner = 0;
+        for (const Term& t : f0) f_inner += t.value * x(t.col);
+        if (f_inner < 0) {
+            x = -x;
+            for (size_t j : used) fits[j].sign = -fits[j].sign;
         }
-        const double t3 = x(basis.columns + (Eigen::Index)u);
-        p.t = {g.t12[0], g.t12[1], t3};
-        if (g.q0_finite) out.mu[used[u]] = t3 + g.sign * (g.c[0] * g.Q0[0] + g.c[1] * g.Q0[1]);
-        out.view_used[used[u]] = true;
-        for (const Sample& s : g.samples) out.rho_data = std::max(out.rho_data, s.rho);
+        if (!(std::fabs(f_inner) > 0)) throw std::runtime_error("hb_calibrate: f at the centre is 0");
     }
-    if (o.form == HbOptions::Form::polynomial) {
+};
+
+// Poses (t3 from the system; mu_v = t3 + r31 X0 + r32 Y0) and rho_data.
+void store_views(const HbSystem& hb, HbResult& out)
+{
+    for (size_t u = 0; u < hb.used.size(); ++u) {
+        const size_t j = hb.used[u];
+        const ViewFit& fit = hb.fits[j];
+        const double t3 = hb.x(hb.basis.columns + (Eigen::Index)u);
+        out.poses[j] = fit.radial.pose(fit.sign, t3);
+        const Eigen::Vector2d& c = fit.radial.c;
+        if (fit.q0_finite) out.mu[j] = t3 + fit.sign * (c(0) * fit.Q0(0) + c(1) * fit.Q0(1));
+        out.view_used[j] = true;
+        for (const Sample& s : fit.samples) out.rho_data = std::max(out.rho_data, s.rho);
+    }
+}
+
+// f_d and t_d: POLYNOMIAL's coefficients, or DISCRETE's knots.
+void store_functions(HbSystem& hb, HbResult& out)
+{
+    const Basis& basis = hb.basis;
+    const Eigen::VectorXd& x = hb.x;
+    if (hb.o.form == HbOptions::Form::polynomial) {
         out.f_powers = basis.f_powers;
         out.shift_powers = basis.g_powers;
         out.f_coeffs.assign(x.data(), x.data() + basis.f_powers.size());
         out.shift_coeffs.assign(x.data() + basis.f_powers.size(), x.data() + basis.columns);
-    } else {
-        std::map<int, int> count;  // knot -> correspondences in its two intervals
-        for (size_t j : used)
-            for (const Sample& s : geometry[j].samples) {
-                const int k = basis.bin(s.rho);
-                ++count[k], ++count[k + 1];
-            }
-        out.gauge_rho = basis.gauge_knot * o.bin_px;
-        for (const auto& kv : basis.f_bin) {
-            out.bin_rho.push_back(kv.first * o.bin_px);
-            out.bin_count.push_back(count[kv.first]);
-            out.bin_f.push_back(x(kv.second));
-            const auto jt = basis.g_bin.find(kv.first);
-            out.bin_shift.push_back(jt == basis.g_bin.end() ? 0.0 : x(jt->second));
-        }
-        choose_bins(geometry, used, o, basis, out.warnings);  // only to report dropped bins
+        return;
     }
+    std::map<int, int> count;  // knot -> correspondences in its two intervals
+    for (size_t j : hb.used)
+        for (const Sample& s : hb.fits[j].samples) {
+            const int k = basis.bin(s.rho);
+            ++count[k], ++count[k + 1];
+        }
+    out.gauge_rho = basis.gauge_knot * hb.o.bin_px;
+    for (const auto& kv : basis.f_bin) {
+        out.bin_rho.push_back(kv.first * hb.o.bin_px);
+        out.bin_count.push_back(count[kv.first]);
+        out.bin_f.push_back(x(kv.second));
+        const auto jt = basis.g_bin.find(kv.first);
+        out.bin_shift.push_back(jt == basis.g_bin.end() ? 0.0 : x(jt->second));
+    }
+    choose_bins(hb.fits, hb.used, hb.o, hb.basis, out.warnings);  // only to report dropped bins
+}
+
+}  // namespace
+
+HbResult hb_calibrate(const Observations& obs, const HbOptions& o)
+{
+    check_options(o);
+    HbResult out;
+    out.form = o.form;
+    out.noncentral = o.noncentral;
+    out.rho_ref = correspondence_radius(obs, o.centre, o.rho_ref, "hb_calibrate", out.centre);
+    const size_t V = obs.views.size();
+    out.view_used.assign(V, false);
+    out.poses.assign(V, Pose());
+    out.mu.assign(V, std::numeric_limits<double>::quiet_NaN());
+
+    HbSystem hb(obs, o, out.rho_ref, out.warnings);
+    hb.fit_views(out.centre);
+    hb.choose_rotations();
+    hb.look_forward();
+    out.rms = hb.rms;
+    store_views(hb, out);
+    store_functions(hb, out);
     return out;
 }
 
@@ -656,20 +625,8 @@ int hb_to_params(const HbResult& hb, int image_width, int image_height, axc_para
     axc_radial_params& f = out->distortion;
     axc_radial_params& g = out->viewpoint_shift;
     if (hb.form == HbOptions::Form::polynomial) {
-        f.kind = AXC_RADIAL_POLY;
-        f.power_mask = 0;
-        for (size_t k = 0; k < hb.f_powers.size(); ++k) {
-            f.power_mask |= 1u << hb.f_powers[k];
-            f.value[hb.f_powers[k]] = hb.f_coeffs[k];
-        }
-        if (hb.noncentral && !hb.shift_powers.empty()) {
-            g.kind = AXC_RADIAL_POLY;
-            g.power_mask = 0;
-            for (size_t k = 0; k < hb.shift_powers.size(); ++k) {
-                g.power_mask |= 1u << hb.shift_powers[k];
-                g.value[hb.shift_powers[k]] = hb.shift_coeffs[k];
-            }
-        }
+        set_radial_poly(f, hb.f_powers, hb.f_coeffs.data());
+        if (hb.noncentral) set_radial_poly(g, hb.shift_powers, hb.shift_coeffs.data());
     } else {
         if (samples < 2 || samples > AXC_TABLE_MAX_SAMPLES) return AXC_E_ARGUMENT;
         if (hb.bin_rho.empty()) return AXC_E_ARGUMENT;

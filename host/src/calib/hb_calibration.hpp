@@ -11,8 +11,6 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/Core>
-
 #include "axcam.h"
 #include "calib/linear_init.hpp"
 #include "core/session.hpp"
@@ -68,25 +66,6 @@ struct HbResult {
     double focal_length(double rho) const;
     double shift(double rho) const;
 };
-
-// The radial constraint (11) of one view as a homogeneous system A h = 0 in
-// h = (R11 R12 t1 R21 R22 t2), with the chart points centred on (X0, Y0) and
-// divided by s, the image points relative to `centre` divided by scale_px.
-// Returns "" or why the view cannot give it (too few points, collinear).
-// Shared by HB and the distortion-centre search (distortion_centre.hpp).
-struct RadialSystem {
-    Eigen::MatrixXd A;
-    double X0 = 0, Y0 = 0, s = 1;
-};
-std::string radial_system(const View& view, const double centre[2], double scale_px, RadialSystem& system);
-
-// Shared by the linear methods on correspondences (HB, RCC): the distortion
-// centre (`given`, or the image centre where NaN) into centre_out, and
-// rho_ref (`given` if > 0, else the largest radius of a correspondence).
-// Throws std::runtime_error naming `who` for a non-finite correspondence or
-// none away from the centre.
-double correspondence_radius(const Observations& obs, const double given_centre[2], double given_rho_ref,
-                             const char* who, double centre_out[2]);
 
 // Throws std::invalid_argument for bad options, std::runtime_error when fewer
 // than 3 views are usable or the joint system is singular. Views that are

@@ -2,6 +2,26 @@
 // poses and of the distortion f and viewpoint shift g, from planar chart
 // observations, with the sensor approximated by a translation to the image
 // centre. Derivation: docs/calibration.md.
+//
+// How to add an initialisation method (a linear start for calibrate()):
+//   1. A value for it in the start-method option of CalibrationOptions
+//      (calibrate.hpp), with a line saying what it is and where it lives, and
+//      the name the command line accepts for it (cli/).
+//   2. A start function in its own calib/ file that returns a LinearInit (the
+//      struct below: f and g coefficients with their powers, the centre,
+//      rho_ref and one pose per view, view_used and warnings), as
+//      linear_init() does here; a method with its own result type converts
+//      it, as hb_to_linear_init() does for HB and RCC. Reuse what fits:
+//      radial_constraint.hpp (the radial constraint, the correspondences'
+//      centre and rho_ref), core/point_spread.hpp, core/pose_start.hpp.
+//   3. Its case in Calibrator::linear_start() (calibrate.cpp), which
+//      dispatches on the option; everything after the start is shared.
+//   4. A test in tests/host (the start alone against the truth of a
+//      synthetic session, as test_hb.cpp and test_rcc.cpp do, and through
+//      calibrate()).
+//   5. A docs page (as docs/hb-calibration.md): the equations in Axcam's
+//      conventions and the measured accuracy; the method's name in
+//      docs/axcam.md (calibrate --method).
 #pragma once
 
 #include <string>

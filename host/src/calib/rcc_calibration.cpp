@@ -32,17 +32,21 @@
 #include <ceres/ceres.h>
 #pragma GCC diagnostic pop
 
+#include "calib/radial_constraint.hpp"
+#include "core/point_spread.hpp"
+
 namespace axcam {
 
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// A view's correspondences on one distortion circle, chart points in the
-// view's normalised frame.
+// A view's correspondences on one distortion circle: chart points in the
+// view's normalised frame, and their pixels' azimuths about the centre.
 struct CircleData {
     int knot = 0;
     std::vector<Eigen::Vector2d> chart;
+    std::vector<double> azimuths;
 };
 
 // Largest gap between the sorted azimuths, rad.
@@ -95,14 +99,9 @@ void symmetric_2x2(const Eigen::Matrix2d& S, double& small, Eigen::Vector2d& v_s
 // Is the point set close to a line (a cone near 90 deg, or a short arc)?
 bool near_collinear(const std::vector<Eigen::Vector2d>& pts)
 {
-    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
-    for (const auto& p : pts) mean += p;
-    mean /= (double)pts.size();
-    Eigen::Matrix2d S = Eigen::Matrix2d::Zero();
-    for (const auto& p : pts) S += (p - mean) * (p - mean).transpose();
     double small, large;
     Eigen::Vector2d v;
-    symmetric_2x2(S, small, v, large);
+    symmetric_2x2(point_spread(pts).scatter, small, v, large);
     return !(small > 1e-6 * large);
 }
 
@@ -244,8 +243,8 @@ double refine_cones(const std::vector<const CircleData*>& circles, const ToAxisF
 // One choice of the symmetry axis (x axis turned by phi, shifted by y0):
 // the axis-aligned conics A x^2 + B y^2 + D x + F, the linear (i) and (ii),
 // the axis turned towards the inner circles, then refine_cones(). cost: RMS
-// angle residual, rad. Returns "" or why this axis gives no pose.
-std::string axis_candidate(const std::vector<const CircleData*>& used, double phi, double y0, const RccOptions& o,
+// angle residual, rad. Rejected: why this axis gives no pose.
+Rejection axis_candidate(const std::vector<const CircleData*>& used, double phi, double y0, const RccOptions& o,
                            Eigen::Vector3d& C, Eigen::Vector3d& a, double& cost, int& ellipses, int& hyperbolas)
 {
     const double cs = std::cos(phi), sn = std::sin(phi);
@@ -297,46 +296,30 @@ std::string axis_candidate(const std::vector<const CircleData*>& used, double ph
     return std::isfinite(cost) ? "" : "the cone fit failed";
 }
 
-struct ViewPose {
-    Pose pose;
-    int ellipses = 0, hyperbolas = 0;
-};
+using GeneralConic = Eigen::Matrix<double, 6, 1>;  // a x^2 + b xy + c y^2 + d x + e y + f
 
-// The pose of one view from its circles' conics. Returns "" or why not.
-std::string view_pose(const View& view, const ViewCircles& view_circles, const double centre[2],
-                      const RccOptions& o, ViewPose& out)
+// The view's circles in its chart frame (centred on the chart points, unit
+// RMS radius: `spread`), and the general conics of the usable ones: enough
+// points over enough of an arc, not near a line. used[i] is general[i]'s circle.
+void calibration_conics(const ViewCircles& view_circles, const PointSpread& spread, const RccOptions& o,
+                        std::map<int, CircleData>& circles, std::vector<GeneralConic>& general,
+                        std::vector<const CircleData*>& used)
 {
-    // Chart frame: centred on the chart points, scaled to unit RMS radius.
-    const size_t n = view.corners.size();
-    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
-    for (const Corner& k : view.corners) mean += Eigen::Vector2d(k.X, k.Y);
-    mean /= (double)std::max<size_t>(n, 1);
-    double ss = 0;
-    for (const Corner& k : view.corners) ss += (Eigen::Vector2d(k.X, k.Y) - mean).squaredNorm();
-    const double scale = std::sqrt(ss / (double)std::max<size_t>(n, 1));
-    if (!(scale > 0)) return "no spread of chart points";
-
-    std::map<int, CircleData> circles;
-    std::map<int, std::vector<double>> azimuths;
     for (const auto& kv : view_circles)
         for (const CirclePoint& p : kv.second) {
             CircleData& c = circles[kv.first];
             c.knot = kv.first;
-            c.chart.push_back((p.chart - mean) / scale);
-            azimuths[kv.first].push_back(p.azimuth);
+            c.chart.push_back((p.chart - spread.centroid) / spread.rms_radius);
+            c.azimuths.push_back(p.azimuth);
         }
-
-    // General conics of the usable circles.
-    std::vector<Eigen::Matrix<double, 6, 1>> general;
-    std::vector<const CircleData*> used;
     for (const auto& kv : circles) {
         const CircleData& c = kv.second;
         if ((int)c.chart.size() < o.min_circle_points) continue;
-        if (azimuth_span(azimuths[kv.first]) < o.min_arc_deg * kPi / 180) continue;
+        if (azimuth_span(c.azimuths) < o.min_arc_deg * kPi / 180) continue;
         if (near_collinear(c.chart)) continue;  // a cone near 90 deg: no conic to fit (paper §VI-B)
-        Eigen::Matrix<double, 6, 1> q;
+        GeneralConic q;
         auto row = [](const Eigen::Vector2d& p) {
-            Eigen::Matrix<double, 6, 1> r;
+            GeneralConic r;
             r << p.x() * p.x(), p.x() * p.y(), p.y() * p.y(), p.x(), p.y(), 1;
             return r;
         };
@@ -344,14 +327,28 @@ std::string view_pose(const View& view, const ViewCircles& view_circles, const d
         general.push_back(q);
         used.push_back(&c);
     }
-    if ((int)general.size() < o.min_view_conics)
-        return std::to_string(general.size()) + " usable calibration conics (at least " +
-               std::to_string(o.min_view_conics) + "; RCC needs dense correspondences)";
+}
 
-    // The common axis: the direction phi that zeroes every conic's xy term,
-    // b' = b cos 2phi + (c - a) sin 2phi, then the offset y0 that zeroes its y
-    // term, 2 c' y0 + e' = 0. Of phi and phi + 90 deg the axis is the one the
-    // offsets agree on.
+// The conics' common symmetry axis (x axis turned by phi, shifted by y0) and
+// the right cones' apex C and axis a in its frame (axis_candidate()).
+struct ConeAxis {
+    double phi = 0, y0 = 0, cost = 1e300;
+    Eigen::Vector3d C = Eigen::Vector3d::Zero(), a = Eigen::Vector3d::Zero();
+    int ellipses = 0, hyperbolas = 0;
+
+    Eigen::Vector2d to_axis_frame(const Eigen::Vector2d& p) const
+    {
+        const double cs = std::cos(phi), sn = std::sin(phi);
+        return Eigen::Vector2d(p.x() * cs + p.y() * sn, -p.x() * sn + p.y() * cs - y0);
+    }
+};
+
+// The direction phi that zeroes every conic's xy term, b' = b cos 2phi +
+// (c - a) sin 2phi, then the offset y0 that zeroes its y term, 2 c' y0 + e' =
+// 0. Of phi and phi + 90 deg the axis is the one whose cones fit best.
+Rejection common_axis(const std::vector<GeneralConic>& general, const std::vector<const CircleData*>& used,
+                      const RccOptions& o, ConeAxis& best)
+{
     Eigen::Matrix2d Mphi = Eigen::Matrix2d::Zero();
     for (const auto& q : general) {
         const Eigen::Vector2d w(q(1), q(2) - q(0));
@@ -360,15 +357,9 @@ std::string view_pose(const View& view, const ViewCircles& view_circles, const d
     double small_ev, large_ev;
     Eigen::Vector2d v;
     symmetric_2x2(Mphi, small_ev, v, large_ev);
-    struct Candidate {
-        double phi = 0, y0 = 0, cost = 1e300;
-        Eigen::Vector3d C = Eigen::Vector3d::Zero(), a = Eigen::Vector3d::Zero();
-        int ellipses = 0, hyperbolas = 0;
-    };
-    std::string why = "its conics share no symmetry axis";
-    Candidate best;
+    Rejection why = "its conics share no symmetry axis";
     for (int turn = 0; turn < 2; ++turn) {
-        Candidate k;
+        ConeAxis k;
         k.phi = 0.5 * std::atan2(v(1), v(0)) + turn * kPi / 2;
         const double cs = std::cos(k.phi), sn = std::sin(k.phi);
         double sce = 0, scc = 0;
@@ -380,36 +371,33 @@ std::string view_pose(const View& view, const ViewCircles& view_circles, const d
         }
         if (!(scc > 0)) continue;
         k.y0 = -sce / (2 * scc);
-        const std::string w = axis_candidate(used, k.phi, k.y0, o, k.C, k.a, k.cost, k.ellipses, k.hyperbolas);
-        if (!w.empty()) {
+        const Rejection w = axis_candidate(used, k.phi, k.y0, o, k.C, k.a, k.cost, k.ellipses, k.hyperbolas);
+        if (rejected(w)) {
             if (turn == 0 || best.cost == 1e300) why = w;
             continue;
         }
         if (k.cost < best.cost) best = k;
     }
-    if (!(best.cost < 1e300)) return why;
-    out.ellipses = best.ellipses;
-    out.hyperbolas = best.hyperbolas;
-    const double best_phi = best.phi, best_y0 = best.y0;
-    const double cs = std::cos(best_phi), sn = std::sin(best_phi);
-    auto to_axis_frame = [&](const Eigen::Vector2d& p) {
-        return Eigen::Vector2d(p.x() * cs + p.y() * sn, -p.x() * sn + p.y() * cs - best_y0);
-    };
-    Eigen::Vector3d C = best.C, a = best.a;
+    return best.cost < 1e300 ? "" : why;
+}
+
+// The camera's rotation Rc (rows: x, y, optical axis, in the axis frame) and
+// optical centre C: of the two mirror poses (z of C and a negated) the one
+// whose azimuths about the axis turn the way the pixels' do, with the roll
+// that matches them.
+Rejection roll_and_mirror(const View& view, const PointSpread& spread, const ConeAxis& axis, const double centre[2],
+                          Eigen::Matrix3d& Rc, Eigen::Vector3d& C_out)
+{
     std::vector<Eigen::Vector3d> P3;  // every correspondence, axis frame, chart units
     std::vector<double> pixel_az, pixel_rho;
     for (const Corner& k : view.corners) {
-        const Eigen::Vector2d p = to_axis_frame((Eigen::Vector2d(k.X, k.Y) - mean) / scale);
+        const Eigen::Vector2d p = axis.to_axis_frame((Eigen::Vector2d(k.X, k.Y) - spread.centroid) / spread.rms_radius);
         P3.emplace_back(p.x(), p.y(), 0.0);
         pixel_az.push_back(std::atan2(k.v - centre[1], k.u - centre[0]));
         pixel_rho.push_back(std::hypot(k.u - centre[0], k.v - centre[1]));
     }
-
-    // Both mirror poses (z of C and a negated), the roll from the azimuths.
-    // The right one turns the azimuths the way the pixels do.
+    Eigen::Vector3d C = axis.C, a = axis.a;
     double best_resultant = -1;
-    Eigen::Matrix3d best_Rc;
-    Eigen::Vector3d best_C;
     for (int mirror = 0; mirror < 2; ++mirror) {
         if (mirror) C.z() = -C.z(), a.z() = -a.z();
         Eigen::Vector3d e1 = std::fabs(a.y()) < 0.9 ? Eigen::Vector3d::UnitY().cross(a).normalized()
@@ -430,21 +418,52 @@ std::string view_pose(const View& view, const ViewCircles& view_circles, const d
             const double alpha = std::arg(sum);
             const Eigen::Vector3d xc = std::cos(alpha) * e1 + std::sin(alpha) * e2;
             const Eigen::Vector3d yc = -std::sin(alpha) * e1 + std::cos(alpha) * e2;
-            best_Rc.row(0) = xc.transpose();
-            best_Rc.row(1) = yc.transpose();
-            best_Rc.row(2) = a.transpose();
-            best_C = C;
+            Rc.row(0) = xc.transpose();
+            Rc.row(1) = yc.transpose();
+            Rc.row(2) = a.transpose();
+            C_out = C;
         }
     }
-    if (!(best_resultant > 0.9)) return "its azimuths fit no roll about the optical axis";
+    return best_resultant > 0.9 ? "" : "its azimuths fit no roll about the optical axis";
+}
+
+struct ViewPose {
+    Pose pose;
+    int ellipses = 0, hyperbolas = 0;
+};
+
+// The pose of one view from its circles' conics.
+Rejection view_pose(const View& view, const ViewCircles& view_circles, const double centre[2], const RccOptions& o,
+                    ViewPose& out)
+{
+    const PointSpread spread = point_spread(view.corners);
+    const double scale = spread.rms_radius;
+    if (!(scale > 0)) return "no spread of chart points";
+    std::map<int, CircleData> circles;
+    std::vector<GeneralConic> general;
+    std::vector<const CircleData*> used;
+    calibration_conics(view_circles, spread, o, circles, general, used);
+    if ((int)general.size() < o.min_view_conics)
+        return std::to_string(general.size()) + " usable calibration conics (at least " +
+               std::to_string(o.min_view_conics) + "; RCC needs dense correspondences)";
+    ConeAxis axis;
+    Rejection why = common_axis(general, used, o, axis);
+    if (rejected(why)) return why;
+    out.ellipses = axis.ellipses;
+    out.hyperbolas = axis.hyperbolas;
+    Eigen::Matrix3d Rc;
+    Eigen::Vector3d C;
+    why = roll_and_mirror(view, spread, axis, centre, Rc, C);
+    if (rejected(why)) return why;
 
     // Chart metres -> axis frame metres: P'' = Q (P - mean) - (0, scale y0, 0).
+    const double cs = std::cos(axis.phi), sn = std::sin(axis.phi);
     Eigen::Matrix3d Q = Eigen::Matrix3d::Identity();
     Q(0, 0) = cs, Q(0, 1) = sn, Q(1, 0) = -sn, Q(1, 1) = cs;
-    const Eigen::Matrix3d R = best_Rc * Q;
+    const Eigen::Matrix3d R = Rc * Q;
+    const Eigen::Vector2d& mean = spread.centroid;
     const Eigen::Vector3d t =
-        -best_Rc * (Q * Eigen::Vector3d(mean.x(), mean.y(), 0) + Eigen::Vector3d(0, scale * best_y0, 0) +
-                    scale * best_C);
+        -Rc * (Q * Eigen::Vector3d(mean.x(), mean.y(), 0) + Eigen::Vector3d(0, scale * axis.y0, 0) + scale * C);
     for (int i = 0; i < 3; ++i) {
         for (int j = 0; j < 3; ++j) out.pose.R[3 * i + j] = R(i, j);
         out.pose.t[i] = t(i);
@@ -460,32 +479,24 @@ void check_options(const RccOptions& o)
                                     "min_arc_deg in [0, 360]");
 }
 
-}  // namespace
-
-RccResult rcc_calibrate(const Observations& obs, const RccOptions& o)
+// Every view's distortion circles and, where its conics give one, its pose.
+// Returns how many views have a pose; spacing: the circles' radial spacing
+// used, at least every view's grid step (so each correspondence is on one).
+size_t view_poses(const Observations& obs, const RccOptions& o, RccResult& out, std::vector<ViewCircles>& circles,
+                  double& spacing)
 {
-    check_options(o);
-    RccResult out;
     HbResult& res = out.circles;
-    res.form = HbOptions::Form::discrete;
-    res.noncentral = false;
-    res.rho_ref = correspondence_radius(obs, o.centre, o.rho_ref, "rcc_calibrate", res.centre);
-
     const size_t V = obs.views.size();
-    res.poses.assign(V, Pose());
-    res.view_used.assign(V, false);
-    res.mu.assign(V, std::numeric_limits<double>::quiet_NaN());
-    size_t used = 0;
-    // Circles at least a grid step apart, so that each correspondence is on one.
     std::vector<double> step(V);
-    double spacing = o.circle_spacing_px;
+    spacing = o.circle_spacing_px;
     for (size_t j = 0; j < V; ++j) spacing = std::max(spacing, step[j] = grid_step(obs.views[j]));
-    std::vector<ViewCircles> circles(V);
+    circles.assign(V, ViewCircles());
+    size_t used = 0;
     for (size_t j = 0; j < V; ++j) {
         circles[j] = circle_points(obs.views[j], res.centre, spacing, step[j]);
         ViewPose vp;
-        const std::string why = view_pose(obs.views[j], circles[j], res.centre, o, vp);
-        if (!why.empty()) {
+        const Rejection why = view_pose(obs.views[j], circles[j], res.centre, o, vp);
+        if (rejected(why)) {
             res.warnings.push_back("view '" + obs.views[j].name + "' skipped: " + why);
             continue;
         }
@@ -495,64 +506,74 @@ RccResult rcc_calibrate(const Observations& obs, const RccOptions& o)
         out.hyperbolas += vp.hyperbolas;
         ++used;
     }
-    if (used < 3) {
-        std::string msg = "rcc_calibrate: " + std::to_string(used) + " views with a pose, at least 3 needed";
-        for (const std::string& w : res.warnings) msg += "\n  " + w;
-        throw std::runtime_error(msg);
-    }
+    return used;
+}
 
-    // Each circle's right cone over every view, poses fixed: c = cos^2 theta
-    // minimising sum ((p.z)^2 - c |p|^2)^2, the nappe from the sign of p.z.
-    auto camera_point = [](const Pose& p, const CirclePoint& q, double P[3]) {
-        for (int i = 0; i < 3; ++i) P[i] = p.R[3 * i] * q.chart.x() + p.R[3 * i + 1] * q.chart.y() + p.t[i];
-    };
-    struct Cone {
-        double zr = 0, rr = 0, z = 0, theta = 0;
-        int n = 0;
-    };
-    auto fit_cones = [&]() {
-        std::map<int, Cone> cones;
-        for (size_t j = 0; j < V; ++j) {
-            if (!res.view_used[j]) continue;
-            for (const auto& kv : circles[j])
-                for (const CirclePoint& q : kv.second) {
-                    double P[3];
-                    camera_point(res.poses[j], q, P);
-                    const double r2 = P[0] * P[0] + P[1] * P[1] + P[2] * P[2];
-                    Cone& s = cones[kv.first];
-                    s.zr += P[2] * P[2] * r2;
-                    s.rr += r2 * r2;
-                    s.z += P[2] / std::sqrt(r2);
-                    ++s.n;
-                }
+// A circle point in the camera frame of its view.
+Eigen::Vector3d camera_point(const Pose& p, const CirclePoint& q)
+{
+    Eigen::Vector3d P;
+    for (int i = 0; i < 3; ++i) P(i) = p.R[3 * i] * q.chart.x() + p.R[3 * i + 1] * q.chart.y() + p.t[i];
+    return P;
+}
+
+// One circle's right cone over every view, poses fixed: c = cos^2 theta
+// minimising sum ((p.z)^2 - c |p|^2)^2, the nappe from the sign of p.z.
+struct Cone {
+    double zr = 0, rr = 0, z = 0, theta = 0;
+    int n = 0;
+};
+
+std::map<int, Cone> fit_cones(const HbResult& res, const std::vector<ViewCircles>& circles)
+{
+    std::map<int, Cone> cones;
+    for (size_t j = 0; j < circles.size(); ++j) {
+        if (!res.view_used[j]) continue;
+        for (const auto& kv : circles[j])
+            for (const CirclePoint& q : kv.second) {
+                const Eigen::Vector3d P = camera_point(res.poses[j], q);
+                const double r2 = P(0) * P(0) + P(1) * P(1) + P(2) * P(2);
+                Cone& s = cones[kv.first];
+                s.zr += P(2) * P(2) * r2;
+                s.rr += r2 * r2;
+                s.z += P(2) / std::sqrt(r2);
+                ++s.n;
+            }
+    }
+    for (auto& kv : cones) {
+        Cone& s = kv.second;
+        const double c = s.rr > 0 ? std::min(1.0, std::max(0.0, s.zr / s.rr)) : 1.0;
+        s.theta = std::acos((s.z >= 0 ? 1 : -1) * std::sqrt(c));
+    }
+    return cones;
+}
+
+// RMS angle residual (rad) of a view's circle points about the cones.
+double cone_rms(const Pose& pose, const ViewCircles& circles, const std::map<int, Cone>& cones)
+{
+    double ss = 0;
+    int n = 0;
+    for (const auto& kv : circles)
+        for (const CirclePoint& q : kv.second) {
+            const Eigen::Vector3d P = camera_point(pose, q);
+            const double angle = std::atan2(std::hypot(P(0), P(1)), P(2));
+            ss += std::pow(angle - cones.at(kv.first).theta, 2);
+            ++n;
         }
-        for (auto& kv : cones) {
-            Cone& s = kv.second;
-            const double c = s.rr > 0 ? std::min(1.0, std::max(0.0, s.zr / s.rr)) : 1.0;
-            s.theta = std::acos((s.z >= 0 ? 1 : -1) * std::sqrt(c));
-        }
-        return cones;
-    };
-    // A view whose pose is wrong (its conics were consistent with another
-    // right-cone configuration) disagrees with the others on the cone angles:
-    // RMS angle residual above 5x the median (and 1 mrad) drops it.
-    std::map<int, Cone> cones = fit_cones();
+    return n ? std::sqrt(ss / n) : 0.0;
+}
+
+// A view whose pose is wrong (its conics were consistent with another
+// right-cone configuration) disagrees with the others on the cone angles:
+// RMS angle residual above 5x the median (and 1 mrad) drops it, keeping 3.
+std::map<int, Cone> drop_disagreeing_views(const Observations& obs, const std::vector<ViewCircles>& circles,
+                                           size_t used, HbResult& res)
+{
+    std::map<int, Cone> cones = fit_cones(res, circles);
     for (int round = 0; round < 3; ++round) {
         std::vector<std::pair<double, size_t>> rms;
-        for (size_t j = 0; j < V; ++j) {
-            if (!res.view_used[j]) continue;
-            double ss = 0;
-            int n = 0;
-            for (const auto& kv : circles[j])
-                for (const CirclePoint& q : kv.second) {
-                    double P[3];
-                    camera_point(res.poses[j], q, P);
-                    const double angle = std::atan2(std::hypot(P[0], P[1]), P[2]);
-                    ss += std::pow(angle - cones[kv.first].theta, 2);
-                    ++n;
-                }
-            rms.emplace_back(n ? std::sqrt(ss / n) : 0.0, j);
-        }
+        for (size_t j = 0; j < circles.size(); ++j)
+            if (res.view_used[j]) rms.emplace_back(cone_rms(res.poses[j], circles[j], cones), j);
         std::vector<std::pair<double, size_t>> sorted = rms;
         std::sort(sorted.begin(), sorted.end());
         const double limit = std::max(1e-3, 5 * sorted[sorted.size() / 2].first);
@@ -567,8 +588,15 @@ RccResult rcc_calibrate(const Observations& obs, const RccOptions& o)
             }
         if (!dropped) break;
         used -= (size_t)dropped;
-        cones = fit_cones();
+        cones = fit_cones(res, circles);
     }
+    return cones;
+}
+
+// The cones as HB's DISCRETE knots: f_d = rho / tan(theta).
+void store_circles(const std::map<int, Cone>& cones, double spacing, const RccOptions& o, RccResult& out)
+{
+    HbResult& res = out.circles;
     for (const auto& kv : cones) {
         const Cone& s = kv.second;
         if (s.n < o.min_circle_points || !(s.rr > 0) || !(std::sin(s.theta) > 1e-9)) continue;
@@ -580,6 +608,32 @@ RccResult rcc_calibrate(const Observations& obs, const RccOptions& o)
         res.rho_data = std::max(res.rho_data, rho);
         out.circle_theta.push_back(s.theta);
     }
+}
+
+}  // namespace
+
+RccResult rcc_calibrate(const Observations& obs, const RccOptions& o)
+{
+    check_options(o);
+    RccResult out;
+    HbResult& res = out.circles;
+    res.form = HbOptions::Form::discrete;
+    res.noncentral = false;
+    res.rho_ref = correspondence_radius(obs, o.centre, o.rho_ref, "rcc_calibrate", res.centre);
+    const size_t V = obs.views.size();
+    res.poses.assign(V, Pose());
+    res.view_used.assign(V, false);
+    res.mu.assign(V, std::numeric_limits<double>::quiet_NaN());
+
+    std::vector<ViewCircles> circles;
+    double spacing = 0;
+    const size_t used = view_poses(obs, o, out, circles, spacing);
+    if (used < 3) {
+        std::string msg = "rcc_calibrate: " + std::to_string(used) + " views with a pose, at least 3 needed";
+        for (const std::string& w : res.warnings) msg += "\n  " + w;
+        throw std::runtime_error(msg);
+    }
+    store_circles(drop_disagreeing_views(obs, circles, used, res), spacing, o, out);
     if (res.bin_rho.size() < 2) throw std::runtime_error("rcc_calibrate: fewer than 2 circles with a cone");
     return out;
 }
