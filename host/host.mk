@@ -100,8 +100,13 @@ $(BUILD)/tests/support/%.o: tests/support/%.c
 	@mkdir -p $(dir $@)
 	$(CC) $(TEST_CFLAGS) $(DEPFLAGS) -c $< -o $@
 
+HOST_TEST_OBJ := $(patsubst %,%.o,$(HOST_TEST_BIN))
+# Kept after linking (make would delete them as intermediates): their .d files
+# and the next incremental build need them.
+.SECONDARY: $(HOST_TEST_OBJ) $(HOST_TEST_SUPPORT_OBJ)
+
 -include $(patsubst %.o,%.d,$(HOST_OBJ) $(CLI_OBJ) $(EMUL_OBJ) $(BUILD)/tests/emul/fake_v4l2_preload.o \
-           $(HOST_TEST_SUPPORT_OBJ) $(patsubst %,%.o,$(HOST_TEST_BIN)))
+           $(HOST_TEST_SUPPORT_OBJ) $(HOST_TEST_OBJ))
 
 # SAN_QUICK=1 (with SAN=1; CI uses it to stay within its time): leaves out the
 # statistical calibration tests, which repeat under the sanitizers the code

@@ -12,39 +12,30 @@ namespace axcam {
 namespace {
 
 // The names of each enum's values, as the command line and report.json spell them.
-template <typename Kind>
-struct Names;
-template <>
-struct Names<ModelKind> {
-    static constexpr std::pair<ModelKind, const char*> table[] = {
-        {ModelKind::ocam, "ocam"}, {ModelKind::central, "central"}, {ModelKind::noncentral, "noncentral"}};
-};
-template <>
-struct Names<SensorKind> {
-    static constexpr std::pair<SensorKind, const char*> table[] = {{SensorKind::homography, "homography"},
-                                                                   {SensorKind::affine, "affine"}};
-};
-template <>
-struct Names<CostKind> {
-    static constexpr std::pair<CostKind, const char*> table[] = {{CostKind::reprojection, "reprojection"},
-                                                                 {CostKind::spatial, "spatial"}};
-};
-template <>
-struct Names<LossKind> {
-    static constexpr std::pair<LossKind, const char*> table[] = {
-        {LossKind::none, "none"}, {LossKind::huber, "huber"}, {LossKind::cauchy, "cauchy"}};
-};
-template <>
-struct Names<InitMethod> {
-    static constexpr std::pair<InitMethod, const char*> table[] = {
-        {InitMethod::tezaur, "tezaur"}, {InitMethod::hb, "hb"}, {InitMethod::rcc, "rcc"}};
-};
+using std::pair;
+constexpr pair<ModelKind, const char*> kModelNames[] = {
+    {ModelKind::ocam, "ocam"}, {ModelKind::central, "central"}, {ModelKind::noncentral, "noncentral"}};
+constexpr pair<SensorKind, const char*> kSensorNames[] = {{SensorKind::homography, "homography"},
+                                                          {SensorKind::affine, "affine"}};
+constexpr pair<CostKind, const char*> kCostNames[] = {{CostKind::reprojection, "reprojection"},
+                                                      {CostKind::spatial, "spatial"}};
+constexpr pair<LossKind, const char*> kLossNames[] = {
+    {LossKind::none, "none"}, {LossKind::huber, "huber"}, {LossKind::cauchy, "cauchy"}};
+constexpr pair<InitMethod, const char*> kInitNames[] = {
+    {InitMethod::tezaur, "tezaur"}, {InitMethod::hb, "hb"}, {InitMethod::rcc, "rcc"}};
+
+// names(Kind{}): the table of Kind.
+const auto& names(ModelKind) { return kModelNames; }
+const auto& names(SensorKind) { return kSensorNames; }
+const auto& names(CostKind) { return kCostNames; }
+const auto& names(LossKind) { return kLossNames; }
+const auto& names(InitMethod) { return kInitNames; }
 
 // nullptr for a value outside the enum.
 template <typename Kind>
 const char* name_of(Kind k)
 {
-    for (const auto& [value, name] : Names<Kind>::table)
+    for (const auto& [value, name] : names(Kind{}))
         if (value == k) return name;
     return nullptr;
 }
@@ -52,7 +43,7 @@ const char* name_of(Kind k)
 template <typename Kind>
 bool value_of(const std::string& s, Kind* k)
 {
-    for (const auto& [value, name] : Names<Kind>::table)
+    for (const auto& [value, name] : names(Kind{}))
         if (s == name) {
             *k = value;
             return true;
@@ -75,7 +66,7 @@ void check_kind(Kind k, const char* what)
 template <typename Kind>
 std::string accepted_names()
 {
-    const auto& table = Names<Kind>::table;
+    const auto& table = names(Kind{});
     const size_t n = std::size(table);
     std::string s;
     for (size_t i = 0; i < n; ++i) s += (i == 0 ? "" : i + 1 < n ? ", " : " or ") + std::string(table[i].second);

@@ -38,7 +38,7 @@ bool heldout_residuals(const axc_params& params, const View& view, const Pose& s
     if (!fit_pose(view.corners, project, start, pose)) return false;
     for (const Corner& c : view.corners) {
         double P[3], uv[2];
-        for (int i = 0; i < 3; ++i) P[i] = pose.R[3 * i] * c.X + pose.R[3 * i + 1] * c.Y + pose.t[i];
+        pose.chart_to_camera(c.X, c.Y, P);
         if (!project(P, uv)) continue;  // outside this model's field of view: not counted
         sum_sq += (uv[0] - c.u) * (uv[0] - c.u) + (uv[1] - c.v) * (uv[1] - c.v);
         ++count;

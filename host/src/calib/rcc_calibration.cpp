@@ -513,7 +513,7 @@ size_t view_poses(const Observations& obs, const RccOptions& o, RccResult& out, 
 Eigen::Vector3d camera_point(const Pose& p, const CirclePoint& q)
 {
     Eigen::Vector3d P;
-    for (int i = 0; i < 3; ++i) P(i) = p.R[3 * i] * q.chart.x() + p.R[3 * i + 1] * q.chart.y() + p.t[i];
+    p.chart_to_camera(q.chart.x(), q.chart.y(), P.data());
     return P;
 }
 

@@ -280,35 +280,28 @@ void V4l2Camera::start(unsigned count)
     buffers_.assign(rb.count, Buffer{});
     for (uint32_t i = 0; i < rb.count; ++i) {
         v4l2_buffer b = mmap_buffer(i);
-        if (xioctl(VIDIOC_QUERYBUF, &b) != 0) {
-            const int e = errno;
-            unmap_all();
-            fail("VIDIOC_QUERYBUF", e);
-        }
+        if (xioctl(VIDIOC_QUERYBUF, &b) != 0) fail_unmapped("VIDIOC_QUERYBUF", errno);
         void* p = io_->mmap(nullptr, b.length, PROT_READ | PROT_WRITE, MAP_SHARED, fd_, off_t(b.m.offset));
         if (p == MAP_FAILED) {
-            const int e = errno;
-            unmap_all();
-            fail("mmap of buffer " + std::to_string(i), e);
+            const int e = errno;  // before the message's allocation
+            fail_unmapped(("mmap of buffer " + std::to_string(i)).c_str(), e);
         }
         buffers_[i] = {p, b.length};
     }
     for (uint32_t i = 0; i < rb.count; ++i) {
         v4l2_buffer b = mmap_buffer(i);
-        if (xioctl(VIDIOC_QBUF, &b) != 0) {
-            const int e = errno;
-            unmap_all();
-            fail("VIDIOC_QBUF", e);
-        }
+        if (xioctl(VIDIOC_QBUF, &b) != 0) fail_unmapped("VIDIOC_QBUF", errno);
     }
     int type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-    if (xioctl(VIDIOC_STREAMON, &type) != 0) {
-        const int e = errno;
-        unmap_all();
-        fail("VIDIOC_STREAMON", e);
-    }
+    if (xioctl(VIDIOC_STREAMON, &type) != 0) fail_unmapped("VIDIOC_STREAMON", errno);
     streaming_ = true;
     have_sequence_ = false;
+}
+
+void V4l2Camera::fail_unmapped(const char* what, int error)
+{
+    unmap_all();
+    fail(what, error);
 }
 
 void V4l2Camera::unmap_all()

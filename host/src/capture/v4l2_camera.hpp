@@ -120,6 +120,9 @@ private:
     int xioctl(unsigned long request, void* arg) const;
     [[noreturn]] void fail(const std::string& what, int error) const;
     void unmap_all();
+    // unmap_all(), then fail(). error: the failed call's errno, passed as
+    // fail_unmapped("CALL", errno): a literal allocates nothing that could change it.
+    [[noreturn]] void fail_unmapped(const char* what, int error);
 
     std::string path_;
     const V4l2Io* io_;

@@ -72,24 +72,21 @@ void write_dense(const std::string& path, const Observations& obs, const std::st
 json stats_json(const ErrorStats& s);
 
 // ---- the subcommands ------------------------------------------------------------
-extern const char *const synth_help, *const eval_help, *const calibrate_help, *const detect_help,
-    *const report_help, *const project_help, *const unproject_help, *const info_help, *const convert_help,
-    *const undistort_help, *const render_help, *const capture_help;
-extern const char *const patterns_help, *const decode_help, *const centre_help;
+// One subcommand: its name, help text (what --help prints), entry point and
+// the options that take no value.
+struct Command {
+    const char* name;
+    const char* help;
+    int (*run)(const Args&);
+    std::vector<std::string> flags;
+};
 
-int cmd_synth(const Args& a);
-int cmd_centre(const Args& a);
-int cmd_eval(const Args& a);
+// Each is defined beside its entry point in cli/cmd_*.cpp; main.cpp lists them.
+extern const Command synth_command, detect_command, calibrate_command, report_command, eval_command,
+    project_command, unproject_command, info_command, convert_command, undistort_command, render_command,
+    patterns_command, decode_command, centre_command, capture_command;
+
+// capture --calibrate calibrates the session it has just taken.
 int cmd_calibrate(const Args& a);
-int cmd_detect(const Args& a);
-int cmd_report(const Args& a);
-int cmd_project(const Args& a, bool inverse);
-int cmd_info(const Args& a);
-int cmd_convert(const Args& a);
-int cmd_undistort(const Args& a);
-int cmd_render(const Args& a);
-int cmd_capture(const Args& a);
-int cmd_patterns(const Args& a);
-int cmd_decode(const Args& a);
 
 }  // namespace axcam::cli

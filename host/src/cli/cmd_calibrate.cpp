@@ -293,4 +293,8 @@ int cmd_calibrate(const Args& a)
     return 0;
 }
 
+const Command detect_command = {"detect", detect_help, cmd_detect, {}};
+const Command calibrate_command = {"calibrate", calibrate_help, cmd_calibrate, {"compare", "linear-only"}};
+const Command report_command = {"report", report_help, cmd_report, {}};
+
 }  // namespace axcam::cli

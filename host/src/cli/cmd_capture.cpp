@@ -169,4 +169,6 @@ int cmd_capture(const Args& a)
     return status;
 }
 
+const Command capture_command = {"capture", capture_help, cmd_capture, {"list", "resume", "keep-autofocus", "stop-when-enough", "no-detect"}};
+
 }  // namespace axcam::cli

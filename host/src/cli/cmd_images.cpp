@@ -131,5 +131,7 @@ int cmd_render(const Args& a)
     return 0;
 }
 
+const Command undistort_command = {"undistort", undistort_help, cmd_undistort, {}};
+const Command render_command = {"render", render_help, cmd_render, {}};
 
 }  // namespace axcam::cli

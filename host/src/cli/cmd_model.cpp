@@ -141,5 +141,9 @@ int cmd_convert(const Args& a)
     return 0;
 }
 
+const Command project_command = {"project", project_help, [](const Args& a) { return cmd_project(a, false); }, {}};
+const Command unproject_command = {"unproject", unproject_help, [](const Args& a) { return cmd_project(a, true); }, {}};
+const Command info_command = {"info", info_help, cmd_info, {"json"}};
+const Command convert_command = {"convert", convert_help, cmd_convert, {}};
 
 }  // namespace axcam::cli

@@ -156,4 +156,7 @@ int cmd_decode(const Args& a)
     return 0;
 }
 
+const Command patterns_command = {"patterns", patterns_help, cmd_patterns, {}};
+const Command decode_command = {"decode", decode_help, cmd_decode, {"append"}};
+
 }  // namespace axcam::cli

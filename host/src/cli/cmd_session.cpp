@@ -200,5 +200,7 @@ int cmd_eval(const Args& a)
     return 0;
 }
 
+const Command synth_command = {"synth", synth_help, cmd_synth, {}};
+const Command eval_command = {"eval", eval_help, cmd_eval, {}};
 
 }  // namespace axcam::cli

@@ -31,6 +31,12 @@ struct Observations {
 struct Pose {
     std::array<double, 9> R{{1, 0, 0, 0, 1, 0, 0, 0, 1}};
     std::array<double, 3> t{{0, 0, 0}};
+
+    // The chart point (X, Y, 0) in the camera frame.
+    void chart_to_camera(double X, double Y, double P[3]) const
+    {
+        for (int i = 0; i < 3; ++i) P[i] = R[3 * i] * X + R[3 * i + 1] * Y + t[i];
+    }
 };
 
 // A ground-truth lens defined by sampled curves, as a ray-traced lens design

@@ -38,11 +38,6 @@ axc_model load_model(const axc_params& p)
     return m;
 }
 
-void apply_pose(const Pose& pose, double X, double Y, double out[3])
-{
-    for (int i = 0; i < 3; ++i) out[i] = pose.R[3 * i] * X + pose.R[3 * i + 1] * Y + pose.t[i];
-}
-
 // Fitted minus true image radius along the incidence angle, from the axis to
 // the smaller of the two fields of view (azimuth 0; both are radially symmetric
 // up to the sensor transform, whose effect shows in the principal point).
@@ -95,7 +90,7 @@ ErrorStats heldout_error(const Projector& project, const Truth& truth)
         }
         for (const Corner& c : h.exact) {
             double P[3], uv[2];
-            apply_pose(pose, c.X, c.Y, P);
+            pose.chart_to_camera(c.X, c.Y, P);
             if (!project(P, uv)) ++failed;
             else err.push_back(std::hypot(uv[0] - c.u, uv[1] - c.v));
         }
@@ -121,13 +116,13 @@ void pose_errors(const axc_model& m, const Truth& truth, const Observations& obs
         for (const Corner& c : observations.views[j].corners) {
             double P[3], uv_true[2];
             if (has_pose) {
-                apply_pose(fitted_poses[j], c.X, c.Y, P);
+                fitted_poses[j].chart_to_camera(c.X, c.Y, P);
                 const float Pf[3] = {float(P[0]), float(P[1]), float(P[2])};
                 float uv[2];
                 if (axc_project(&m, Pf, uv, nullptr)) ++reproj_failed;
                 else reproj.push_back(std::hypot(uv[0] - c.u, uv[1] - c.v));
             }
-            apply_pose(truth.poses[j], c.X, c.Y, P);
+            truth.poses[j].chart_to_camera(c.X, c.Y, P);
             const float Pf[3] = {float(P[0]), float(P[1]), float(P[2])};
             float uv[2];
             if (!truth_project(truth.lens, P, false, uv_true) || axc_project(&m, Pf, uv, nullptr)) {

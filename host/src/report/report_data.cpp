@@ -134,9 +134,8 @@ void residuals(ReportData& d)
             CornerPlace& pl = d.places.back();
             d.rho_data = std::max(d.rho_data, pl.rho);  // NaN (not back-projected) leaves it
             if (!view.posed) continue;
-            const Pose& p = view.pose;
             double Pc[3], uv[2];
-            for (int k = 0; k < 3; ++k) Pc[k] = p.R[3 * k] * c.X + p.R[3 * k + 1] * c.Y + p.t[k];
+            view.pose.chart_to_camera(c.X, c.Y, Pc);
             if (!project_point(d.model, Pc, uv, true) || !std::isfinite(uv[0]) || !std::isfinite(uv[1])) {
                 ++d.unprojected;
                 continue;

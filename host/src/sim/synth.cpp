@@ -88,13 +88,6 @@ Pose draw_pose(Rng& rng, const SynthOptions& o, const TruthModel& truth, const V
     return p;
 }
 
-Vec3 chart_to_camera(const Pose& p, double X, double Y)
-{
-    Vec3 P;
-    for (int i = 0; i < 3; ++i) P[i] = p.R[3 * i] * X + p.R[3 * i + 1] * Y + p.t[i];
-    return P;
-}
-
 bool in_image(const TruthLens& l, double u, double v)
 {
     return u >= 0 && v >= 0 && u <= l.image_width - 1 && v <= l.image_height - 1;
@@ -177,7 +170,8 @@ SynthResult synthesize(const SynthOptions& o)
                 Corner c;
                 c.X = i * o.square_m;
                 c.Y = j * o.square_m;
-                const Vec3 P = chart_to_camera(pose, c.X, c.Y);
+                Vec3 P;
+                pose.chart_to_camera(c.X, c.Y, P.data());
                 double uv[2];
                 if (std::sqrt(dot(P, P)) < kMinCornerDistance || !truth.project(P.data(), false, uv) ||
                     !in_image(lens, uv[0], uv[1]))
