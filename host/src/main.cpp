@@ -6,7 +6,6 @@
 #include <cstring>
 #include <stdexcept>
 #include <string>
-#include <vector>
 
 #include "cli/cli.hpp"
 
@@ -40,8 +39,7 @@ int main(int argc, char** argv)
                 return 0;
             }
         try {
-            std::vector<std::string> flags = c.flags;
-            return c.run(cli::parse(argc - 2, argv + 2, flags));
+            return c.run(cli::parse(argc - 2, argv + 2, c));
         } catch (const std::invalid_argument& e) {
             std::fprintf(stderr, "axcam %s: %s\n%s", c.name, e.what(), c.help);
             return 2;

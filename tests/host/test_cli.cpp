@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -13,6 +14,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
 
 #include "axcam.h"
 #include "axcam_map.h"
@@ -297,6 +299,120 @@ void test_undistort(void**)
     assert_true(contains(r, "view:"));
 }
 
+// The commands that `axcam --help` lists.
+std::vector<std::string> command_names()
+{
+    const Run r = run("--help");
+    std::istringstream in(r.out.substr(r.out.find("commands:") + 9));
+    std::vector<std::string> names;
+    for (std::string w; in >> w;) names.push_back(w);
+    assert_true(names.size() >= 15);
+    return names;
+}
+
+// Every --word a command's help mentions is one it accepts: the lists in the
+// command registry cannot drift from the help. Each is given a value, then an
+// option no command has: parse() stops at the first it refuses, so the
+// message must name the unknown one.
+void test_help_options_are_accepted(void**)
+{
+    for (const std::string& c : command_names()) {
+        const std::string help = run(c + " --help").out;
+        std::string args;
+        for (size_t at = help.find("--"); at != std::string::npos; at = help.find("--", at + 2)) {
+            size_t end = at + 2;
+            while (end < help.size() && (std::isalnum(static_cast<unsigned char>(help[end])) || help[end] == '-')) ++end;
+            if (end > at + 2) args += " " + help.substr(at, end - at) + " 1";
+        }
+        const Run r = run(c + args + " --no-such-option");
+        if (!contains(r, "unknown option --no-such-option")) std::printf("axcam %s%s:\n%s\n", c.c_str(), args.c_str(), r.out.c_str());
+        assert_int_equal(r.status, 2);
+        assert_true(contains(r, "unknown option --no-such-option"));
+    }
+}
+
+// A small session and a camera for the option tests: DIR/options/observations.json, cam.axc.
+std::string options_session()
+{
+    const std::string d = dir + "/options";
+    static bool made = false;
+    if (!made) {
+        assert_int_equal(run("synth --views 3 --seed 4 -o " + d).status, 0);
+        assert_int_equal(run("convert --from ocamcalib " + std::string(AXC_TEST_SOURCE_DIR) +
+                             "/../examples/ocamcalib_fisheye2.txt -o " + d + "/cam.axc").status, 0);
+        made = true;
+    }
+    return d;
+}
+
+// Each of cases exits 2 (a usage error) with its message, and writes no DIR/x.axc.
+void assert_usage_errors(const std::string& d, const std::vector<std::pair<std::string, std::string>>& cases)
+{
+    for (const auto& [args, message] : cases) {
+        const Run r = run(args);
+        if (!contains(r, message.c_str())) std::printf("axcam %s:\n%s\n", args.c_str(), r.out.c_str());
+        assert_int_equal(r.status, 2);
+        assert_true(contains(r, message.c_str()));
+    }
+    assert_false(std::ifstream(d + "/x.axc").good());
+}
+
+// An unknown option is refused by every command: exit 2, named, the valid
+// ones listed; a close name gets a suggestion, and nothing is written.
+void test_unknown_options_are_refused(void**)
+{
+    for (const std::string& c : command_names()) {
+        Run r = run(c + " --frobnicate");
+        assert_int_equal(r.status, 2);
+        assert_true(contains(r, ("axcam " + c + ": unknown option --frobnicate").c_str()));
+        assert_true(contains(r, "; options:"));
+    }
+    const std::string d = options_session();
+    assert_usage_errors(d, {
+        {"calibrate " + d + "/observations.json --modle central -o " + d + "/x.axc",
+         "unknown option --modle (did you mean --model?); options: --board, --centre, --compare,"},
+        {"info " + d + "/cam.axc --jsno", "unknown option --jsno (did you mean --json?); options: --json"},
+        {"project " + d + "/cam.axc -o " + d + "/p.txt", "unknown option -o; options: none"},  // stdout only
+        {"eval " + d + "/cam.axc -x", "unknown option -x"},                                      // one dash too
+    });
+}
+
+// Malformed values: exit 2, the option named.
+void test_malformed_values_are_refused(void**)
+{
+    const std::string d = options_session(), obs = d + "/observations.json", out = " -o " + d + "/x.axc";
+    assert_usage_errors(d, {
+        {"detect a.png -o " + d + "/o.json --board", "--board needs a value"},  // at the end of the line
+        {"calibrate " + obs + " --model --linear-only" + out, "--model needs a value"},
+        {"calibrate " + obs + " --compare=no" + out, "--compare takes no value"},
+        {"calibrate " + obs + " --dist-order abc" + out, "--dist-order expects a number: 'abc' is not a number"},
+        {"undistort " + d + "/cam.axc --size 12 --export-map " + d + "/m.axm", "--size expects WxH"},
+        {"patterns --screen 12 -o " + d + "/pat", "--screen expects WxH"},
+    });
+}
+
+// The messages say what is wrong: a size above the limit is too large, not
+// malformed; nan is not finite; 1e39 is a number but beyond float.
+void test_messages_say_what_is_wrong(void**)
+{
+    const std::string d = options_session(), obs = d + "/observations.json", out = " -o " + d + "/x.axc";
+    const std::string cam = d + "/cam.axc", too_large = "--size 100000x100000 is too large: at most 65535 px a side";
+    assert_usage_errors(d, {
+        {"capture --device /dev/video0 --board charuco:14x10:0.04 -o " + d + "/cap --size 100000x100000", too_large},
+        {"undistort " + cam + " --size 100000x100000 --export-map " + d + "/m.axm", too_large},
+        {"calibrate " + obs + " --centre nan,1" + out, "--centre nan,1: 'nan' is not a finite number"},
+        {"calibrate " + obs + " --centre 1,2px" + out, "--centre 1,2px: '2px' is not a number"},
+    });
+    Run r = run("project " + cam, "1e39 0 1\nnan 0 1\n0.1 0.2 1\n");
+    assert_int_equal(r.status, 0);
+    assert_true(contains(r, "line 1: 1e39 is out of the float range"));
+    assert_true(contains(r, "line 2: 'nan' is not a finite number"));
+    assert_false(contains(r, "NaN or infinite"));
+    assert_false(contains(r, "expected 3 numbers"));
+    r = run("unproject " + cam, "inf 3\n");
+    assert_true(contains(r, "line 1: 'inf' is not a finite number"));
+}
+
 }  // namespace
 
 int main()
@@ -309,6 +425,10 @@ int main()
         cmocka_unit_test(test_dense_rcc_chain),
         cmocka_unit_test(test_convert_ocamcalib_exact),
         cmocka_unit_test(test_undistort),
+        cmocka_unit_test(test_help_options_are_accepted),
+        cmocka_unit_test(test_unknown_options_are_refused),
+        cmocka_unit_test(test_malformed_values_are_refused),
+        cmocka_unit_test(test_messages_say_what_is_wrong),
     };
     const int failed = cmocka_run_group_tests(tests, nullptr, nullptr);
     std::system(("rm -rf " + dir).c_str());

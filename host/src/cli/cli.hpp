@@ -14,6 +14,7 @@
 
 #include "axcam.h"
 #include "calib/calibration_options.hpp"
+#include "core/errors.hpp"
 #include "core/session.hpp"
 #include "report/eval.hpp"
 
@@ -22,14 +23,16 @@ namespace axcam::cli {
 using nlohmann::json;
 
 // ---- argument parsing: positional arguments and --name VALUE options -------
-// s as a number: the whole string, finite; false (and *v untouched) otherwise.
-inline bool parse_number(const std::string& s, double* v)
+// s as a finite number: empty and *v = its value, or why not ("'abc' is not a
+// number", "'nan' is not a finite number"; *v untouched).
+inline Rejection number_rejection(const std::string& s, double* v)
 {
     char* end = nullptr;
     const double x = std::strtod(s.c_str(), &end);
-    if (s.empty() || *end || !std::isfinite(x)) return false;
+    if (s.empty() || *end) return "'" + s + "' is not a number";
+    if (!std::isfinite(x)) return "'" + s + "' is not a finite number";
     *v = x;
-    return true;
+    return {};
 }
 
 struct Args {
@@ -44,8 +47,9 @@ struct Args {
     double number(const std::string& k, double def) const
     {
         double v = def;
-        if (has(k) && !parse_number(options.at(k), &v))
-            throw std::invalid_argument("--" + k + " expects a number, got '" + options.at(k) + "'");
+        if (!has(k)) return v;
+        const Rejection why = number_rejection(options.at(k), &v);
+        if (rejected(why)) throw std::invalid_argument("--" + k + " expects a number: " + why);
         return v;
     }
 };
@@ -59,8 +63,15 @@ Kind kind_option(const Args& a, const std::string& key, Kind def)
     return def;
 }
 
-// flags: options that take no value
-Args parse(int argc, char** argv, const std::vector<std::string>& flags);
+struct Command;
+// The arguments of one subcommand; std::invalid_argument for an option that
+// is not c's (named, with c's options listed), a flag given a value, or a
+// value option given none.
+Args parse(int argc, char** argv, const Command& c);
+
+// --key WxH in pixels, each side 1..max; std::invalid_argument naming the
+// option otherwise (malformed, or too large with the limit).
+void size_option(const Args& a, const std::string& key, unsigned max, unsigned* w, unsigned* h);
 
 // A parameter file that also passes axc_model_init; std::runtime_error naming it.
 axc_params read_camera(const std::string& path);
@@ -72,13 +83,14 @@ void write_dense(const std::string& path, const Observations& obs, const std::st
 json stats_json(const ErrorStats& s);
 
 // ---- the subcommands ------------------------------------------------------------
-// One subcommand: its name, help text (what --help prints), entry point and
-// the options that take no value.
+// One subcommand: its name, help text (what --help prints), entry point, and
+// every option it reads: parse() refuses any other. "output" is -o.
 struct Command {
     const char* name;
     const char* help;
     int (*run)(const Args&);
-    std::vector<std::string> flags;
+    std::vector<std::string> flags;    // options without a value
+    std::vector<std::string> options;  // options with a value
 };
 
 // Each is defined beside its entry point in cli/cmd_*.cpp; main.cpp lists them.

@@ -208,8 +208,24 @@ static void set_loss(const std::string& spec, CalibrationOptions& o)
     if (!parse(name, &o.loss))
         throw std::invalid_argument("--loss must be " + accepted_names<LossKind>() + ", not '" + name + "'");
     if (colon == std::string::npos) return;
-    if (!parse_number(spec.substr(colon + 1), &o.loss_scale) || !(o.loss_scale > 0))
+    if (rejected(number_rejection(spec.substr(colon + 1), &o.loss_scale)) || !(o.loss_scale > 0))
         throw std::invalid_argument("--loss " + spec + ": the scale must be a positive number");
+}
+
+// --centre image|search|U,V: U and V each a finite number of pixels.
+static void set_centre(const std::string& spec, CalibrationOptions& o)
+{
+    if (spec == "image") return;
+    if (spec == "search") {
+        o.search_centre = true;
+        return;
+    }
+    const size_t comma = spec.find(',');
+    if (comma == std::string::npos) throw std::invalid_argument("--centre: image, search or U,V (px), not '" + spec + "'");
+    const Rejection u = number_rejection(spec.substr(0, comma), &o.centre[0]);
+    const Rejection v = number_rejection(spec.substr(comma + 1), &o.centre[1]);
+    if (rejected(u) || rejected(v))
+        throw std::invalid_argument("--centre " + spec + ": " + (rejected(u) ? u : v) + " (U,V in px)");
 }
 
 static CalibrationOptions calibration_options(const Args& a)
@@ -225,11 +241,7 @@ static CalibrationOptions calibration_options(const Args& a)
     o.outlier_px = a.number("outliers", 0);
     o.progress = isatty(2);
     o.init = kind_option(a, "method", o.init);
-    const std::string centre = a.get("centre", "image");
-    if (centre == "search")
-        o.search_centre = true;
-    else if (centre != "image" && std::sscanf(centre.c_str(), "%lf,%lf", &o.centre[0], &o.centre[1]) != 2)
-        throw std::invalid_argument("--centre: image, search or U,V (px)");
+    set_centre(a.get("centre", "image"), o);
     o.refine = !a.has("linear-only");
     return o;
 }
@@ -293,8 +305,11 @@ int cmd_calibrate(const Args& a)
     return 0;
 }
 
-const Command detect_command = {"detect", detect_help, cmd_detect, {}};
-const Command calibrate_command = {"calibrate", calibrate_help, cmd_calibrate, {"compare", "linear-only"}};
-const Command report_command = {"report", report_help, cmd_report, {}};
+const Command detect_command = {"detect", detect_help, cmd_detect, {}, {"board", "output", "status"}};
+const Command calibrate_command = {"calibrate", calibrate_help, cmd_calibrate, {"compare", "linear-only"},
+                                   {"board", "centre", "cost", "dist-order", "folds", "images", "loss", "method",
+                                    "model", "observations", "outliers", "output", "reference", "report",
+                                    "report-dir", "sensor", "shift-order"}};
+const Command report_command = {"report", report_help, cmd_report, {}, {"output"}};
 
 }  // namespace axcam::cli

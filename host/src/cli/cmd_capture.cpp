@@ -118,14 +118,7 @@ int cmd_capture(const Args& a)
     o.dir = a.get("output");
     o.resume = a.has("resume");
     if (a.has("format")) o.camera.fourcc = capture::fourcc_from_name(a.get("format"));
-    if (a.has("size")) {
-        unsigned w = 0, h = 0;
-        char tail = 0;
-        if (std::sscanf(a.get("size").c_str(), "%ux%u%c", &w, &h, &tail) != 2 || !w || !h || w > 65535 || h > 65535)
-            throw std::invalid_argument("--size expects WxH, e.g. 1920x1080");
-        o.camera.width = w;
-        o.camera.height = h;
-    }
+    if (a.has("size")) size_option(a, "size", AXC_MAX_IMAGE_SIZE, &o.camera.width, &o.camera.height);
     o.camera.fps = a.number("fps", 0);
     if (o.camera.fps < 0) throw std::invalid_argument("--fps must be positive");
     if (a.has("exposure")) o.camera.exposure_100us = std::max(1, integer(a, "exposure", 0, 1, 100000000) / 100);
@@ -169,6 +162,10 @@ int cmd_capture(const Args& a)
     return status;
 }
 
-const Command capture_command = {"capture", capture_help, cmd_capture, {"list", "resume", "keep-autofocus", "stop-when-enough", "no-detect"}};
+const Command capture_command = {
+    "capture", capture_help, cmd_capture, {"list", "resume", "keep-autofocus", "stop-when-enough", "no-detect"},
+    {"board", "button", "calibrate", "device", "exposure", "focus", "format", "fps", "gain", "image-circle",
+     "max-attempts", "max-blur", "max-sets", "min-move", "output", "size", "strobe", "sync-ms", "timeout-ms", "trigger",
+     "trigger-rate", "trigger-width"}};
 
 }  // namespace axcam::cli

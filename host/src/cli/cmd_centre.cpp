@@ -102,6 +102,6 @@ int cmd_centre(const Args& a)
     return 0;
 }
 
-const Command centre_command = {"centre", centre_help, cmd_centre, {}};
+const Command centre_command = {"centre", centre_help, cmd_centre, {}, {"criterion", "json", "model", "plot", "surface", "truth"}};
 
 }  // namespace axcam::cli

@@ -49,9 +49,7 @@ int cmd_undistort(const Args& a)
     else throw std::invalid_argument("--view: unknown view '" + view + "'");
     o.fov_deg = a.number("fov", 0);
     if (a.has("fov") && !(o.fov_deg > 0)) throw std::invalid_argument("--fov must be > 0");
-    if (a.has("size") && (std::sscanf(a.get("size").c_str(), "%ux%u", &o.width, &o.height) != 2 || !o.width ||
-                          !o.height || o.width > AXC_MAX_IMAGE_SIZE || o.height > AXC_MAX_IMAGE_SIZE))
-        throw std::invalid_argument("--size expects WxH, e.g. 1920x1080");
+    if (a.has("size")) size_option(a, "size", AXC_MAX_IMAGE_SIZE, &o.width, &o.height);
     o.yaw_deg = a.number("yaw", 0);
     o.pitch_deg = a.number("pitch", 0);
     o.roll_deg = a.number("roll", 0);
@@ -131,7 +129,9 @@ int cmd_render(const Args& a)
     return 0;
 }
 
-const Command undistort_command = {"undistort", undistort_help, cmd_undistort, {}};
-const Command render_command = {"render", render_help, cmd_render, {}};
+const Command undistort_command = {"undistort", undistort_help, cmd_undistort, {},
+                                   {"border", "depth", "depth-shape", "export-map", "fov", "grid", "map", "output",
+                                    "pitch", "roll", "size", "view", "yaw"}};
+const Command render_command = {"render", render_help, cmd_render, {}, {"output", "square", "supersampling", "truth"}};
 
 }  // namespace axcam::cli

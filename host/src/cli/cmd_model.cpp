@@ -1,5 +1,6 @@
 // cmd_model.cpp — the runtime's model from the command line: axcam project, unproject, info and convert.
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -37,6 +38,21 @@ static axc_model model_of(const std::string& path)
     return m;
 }
 
+// One input line's `want` numbers, each finite and within float range (the
+// runtime's type): empty, or why not.
+static Rejection read_numbers(const std::string& line, int want, double* v)
+{
+    std::istringstream in(line);
+    int got = 0;
+    for (std::string word; in >> word; ++got) {
+        if (got == want) return "expected " + std::to_string(want) + " numbers, got more";
+        const Rejection why = number_rejection(word, &v[got]);
+        if (rejected(why)) return why;
+        if (std::fabs(v[got]) > FLT_MAX) return word + " is out of the float range (magnitude at most 3.4e38)";
+    }
+    return got == want ? Rejection{} : "expected " + std::to_string(want) + " numbers";
+}
+
 int cmd_project(const Args& a, bool inverse)
 {
     if (a.positional.size() != 1) throw std::invalid_argument("one CAM.axc expected");
@@ -45,14 +61,10 @@ int cmd_project(const Args& a, bool inverse)
     long n = 0;
     while (std::getline(std::cin, line)) {
         ++n;
-        std::istringstream in(line);
         double v[3];
-        const int want = inverse ? 2 : 3;
-        int got = 0;
-        while (got < want && in >> v[got]) ++got;
-        std::string rest;
-        if (got != want || (in >> rest)) {
-            std::fprintf(stderr, "line %ld: expected %d numbers\n", n, want);
+        const Rejection why = read_numbers(line, inverse ? 2 : 3, v);
+        if (rejected(why)) {
+            std::fprintf(stderr, "line %ld: %s\n", n, why.c_str());
             std::printf(inverse ? "nan nan nan nan nan nan bad-input\n" : "nan nan bad-input\n");
             continue;
         }
@@ -141,9 +153,9 @@ int cmd_convert(const Args& a)
     return 0;
 }
 
-const Command project_command = {"project", project_help, [](const Args& a) { return cmd_project(a, false); }, {}};
-const Command unproject_command = {"unproject", unproject_help, [](const Args& a) { return cmd_project(a, true); }, {}};
-const Command info_command = {"info", info_help, cmd_info, {"json"}};
-const Command convert_command = {"convert", convert_help, cmd_convert, {}};
+const Command project_command = {"project", project_help, [](const Args& a) { return cmd_project(a, false); }, {}, {}};
+const Command unproject_command = {"unproject", unproject_help, [](const Args& a) { return cmd_project(a, true); }, {}, {}};
+const Command info_command = {"info", info_help, cmd_info, {"json"}, {}};
+const Command convert_command = {"convert", convert_help, cmd_convert, {}, {"from", "output"}};
 
 }  // namespace axcam::cli

@@ -78,9 +78,7 @@ int cmd_patterns(const Args& a)
 {
     if (!a.has("screen") || !a.has("output")) throw std::invalid_argument("patterns: --screen WxH and -o DIR expected");
     unsigned w = 0, h = 0;
-    char tail = 0;
-    if (std::sscanf(a.get("screen").c_str(), "%ux%u%c", &w, &h, &tail) != 2)
-        throw std::invalid_argument("--screen expects WxH pixels, e.g. 1920x1080");
+    size_option(a, "screen", 65536, &w, &h);  // make_pattern_sequence's limit
     const double period = a.number("min-period", 2);
     if (period != std::floor(period) || period < 2 || period > 4096)
         throw std::invalid_argument("--min-period expects a power of two, 2..4096");
@@ -156,7 +154,8 @@ int cmd_decode(const Args& a)
     return 0;
 }
 
-const Command patterns_command = {"patterns", patterns_help, cmd_patterns, {}};
-const Command decode_command = {"decode", decode_help, cmd_decode, {"append"}};
+const Command patterns_command = {"patterns", patterns_help, cmd_patterns, {}, {"min-period", "output", "screen"}};
+const Command decode_command = {"decode", decode_help, cmd_decode, {"append"},
+                                {"margin", "min-contrast", "name", "output", "patterns", "screen-size", "step"}};
 
 }  // namespace axcam::cli

@@ -200,7 +200,9 @@ int cmd_eval(const Args& a)
     return 0;
 }
 
-const Command synth_command = {"synth", synth_help, cmd_synth, {}};
-const Command eval_command = {"eval", eval_help, cmd_eval, {}};
+const Command synth_command = {"synth", synth_help, cmd_synth, {},
+                               {"board", "dense", "distance", "lens", "noise", "output", "patterns", "render",
+                                "seed", "square", "tilt", "views"}};
+const Command eval_command = {"eval", eval_help, cmd_eval, {}, {"json", "report", "truth"}};
 
 }  // namespace axcam::cli
