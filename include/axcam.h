@@ -295,7 +295,11 @@ AXC_API uint32_t axc_crc32(uint32_t crc, const void *data, size_t size);
 #ifndef AXC_NO_STDIO
 /* Reads a parameter file from disk. */
 AXC_API int axc_params_read_file(axc_params *params, const char *path);
-/* Writes atomically: temporary file in the same folder, fsync, rename. */
+/* Writes the file: a regular or new file atomically (temporary file in the
+   same folder, fsync, rename; missing folders created; a replaced file keeps
+   its mode, a new one gets 0666 & ~umask); a symbolic link is followed and
+   its target replaced; a device or FIFO is written in place; a folder is
+   refused. AXC_E_IO on failure, with errno set to the cause (strerror). */
 AXC_API int axc_params_write_file(const axc_params *params, const char *path);
 /* Parses OCamCalib's calib_results.txt text (DIRECT polynomial, centre
    row/column, affine c d e, height width) into exact parameters; rho_max is

@@ -401,7 +401,9 @@ AXC_API int axc_remap(const axc_map *map, const axc_image *src, axc_image *dst,
 
 /* ---- Hosted helpers (need stdio) ---------------------------------------- */
 #ifndef AXC_NO_STDIO
-/* Writes axc_map_encode()'s bytes atomically (temporary file, fsync, rename). */
+/* Writes axc_map_encode()'s bytes as axc_params_write_file() writes a file:
+   atomic replacement of a regular file, links followed, devices and FIFOs
+   written in place; AXC_E_IO with errno set to the cause. */
 AXC_API int axc_map_write_file(const axc_map *map, const char *path);
 #endif
 

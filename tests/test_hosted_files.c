@@ -81,8 +81,8 @@ static void test_write_failure_keeps_old_file(void **state)
     assert_err(axc_params_write_file(&broken, path), AXC_E_NONFINITE_PARAM);
     assert_ok(axc_params_read_file(&q, path));
     assert_memory_equal(&p, &q, sizeof p);
-    /* a folder that does not exist */
-    snprintf(bad, sizeof bad, "%s/missing/cam.axc", dir);
+    /* a folder that cannot exist: its parent is a file */
+    snprintf(bad, sizeof bad, "%s/keep.axc/cam.axc", dir);
     assert_err(axc_params_write_file(&p, bad), AXC_E_IO);
     /* the target is a directory: rename fails, the temporary is removed */
     snprintf(bad, sizeof bad, "%s/sub", dir);

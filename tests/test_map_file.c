@@ -376,13 +376,15 @@ static void test_write_file(void **state)
     assert_memory_equal(copy, file, n);
     assert_ok(axc_map_decode(&back, copy, got));
     same_map(&map, &back);
+    char under_file[sizeof path + 8]; /* a folder that cannot exist: its parent is a file */
+    snprintf(under_file, sizeof under_file, "%s/y.axm", path);
+    assert_err(axc_map_write_file(&map, under_file), AXC_E_IO);
     remove(path);
     assert_err(axc_map_write_file(NULL, path), AXC_E_ARGUMENT);
     assert_err(axc_map_write_file(&map, NULL), AXC_E_ARGUMENT);
     axc_map bad = map;
     bad.kind = 9;
     assert_err(axc_map_write_file(&bad, path), AXC_E_BAD_MAP);
-    assert_err(axc_map_write_file(&map, "no-such-folder/x/y.axm"), AXC_E_IO);
 }
 #endif
 

@@ -1,5 +1,5 @@
-/* Hosted helpers: read a parameter file, write one atomically
-   (axc__write_file_atomic, atomic_write.c). */
+/* Hosted helpers: read a parameter file, write one (axc__write_file_atomic,
+   atomic_write.c). AXC_E_IO leaves the cause in errno. */
 #define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
 #include <stdlib.h>

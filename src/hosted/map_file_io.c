@@ -1,4 +1,4 @@
-/* Hosted helper: write a map file atomically. */
+/* Hosted helper: write a map file (axc__write_file_atomic, atomic_write.c). */
 #include <stdlib.h>
 #include "axcam_map.h"
 #include "../internal.h"
