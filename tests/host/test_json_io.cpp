@@ -1,6 +1,9 @@
 // test_json_io.cpp — observations.json, truth.json, test_points.json: exact
 // round trips, clear errors for malformed files, atomic replacement.
+#include <fcntl.h>
 #include <stdlib.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstring>
@@ -20,6 +23,7 @@ extern "C" {
 #include <cmocka.h>
 }
 
+#include "core/errors.hpp"
 #include "io/json_io.hpp"
 #include "sim/synth.hpp"
 
@@ -246,6 +250,61 @@ void test_atomic_write(void**)
     assert_int_equal(dir.entries(), 3);
 }
 
+// What is at the output path decides how it is written: a FIFO stays a FIFO
+// and its reader gets the text, a link stays a link and its target is
+// replaced, a new file's mode is 0666 & ~umask, a replaced file keeps its mode.
+void test_write_targets(void**)
+{
+    TempDir dir, other;
+    const std::string fifo = dir.file("pipe");
+    assert_int_equal(mkfifo(fifo.c_str(), 0600), 0);
+    const int reader = open(fifo.c_str(), O_RDONLY | O_NONBLOCK);  // so the writer's open does not block
+    assert_true(reader >= 0);
+    write_text_atomic(fifo, "through the pipe\n");
+    char got[64] = {};
+    const ssize_t n = read(reader, got, sizeof got - 1);
+    close(reader);
+    assert_int_equal(n, 17);
+    assert_string_equal(got, "through the pipe\n");
+    assert_true(fs::is_fifo(fs::symlink_status(fifo)));
+
+    const std::string target = other.file("report.json"), link = dir.file("link.json");
+    put(target, "old\n");
+    fs::create_symlink(target, link);
+    write_text_atomic(link, "new\n");
+    assert_true(fs::is_symlink(fs::symlink_status(link)));
+    assert_string_equal(read_text_file(target).c_str(), "new\n");
+    // a dangling relative link: the file it names is written
+    fs::create_symlink("sub/dangling.json", dir.file("dangling.json"));
+    write_text_atomic(dir.file("dangling.json"), "{}\n");
+    assert_true(fs::is_symlink(fs::symlink_status(dir.file("dangling.json"))));
+    assert_string_equal(read_text_file(dir.file("sub/dangling.json")).c_str(), "{}\n");
+
+    const mode_t old_mask = umask(022);
+    write_text_atomic(dir.file("new.json"), "x");
+    assert_int_equal(fs::status(dir.file("new.json")).permissions(), fs::perms(0644));
+    fs::permissions(dir.file("new.json"), fs::perms(0640));
+    write_text_atomic(dir.file("new.json"), "y");
+    assert_int_equal(fs::status(dir.file("new.json")).permissions(), fs::perms(0640));
+    umask(old_mask);
+
+    // a folder is refused, its content untouched; the cause is named
+    const std::string msg = error_of([&] { write_text_atomic(dir.file("sub"), "x"); });
+    expect_error(msg, dir.file("sub"));
+    expect_error(msg, std::strerror(EISDIR));
+    assert_string_equal(read_text_file(dir.file("sub/dangling.json")).c_str(), "{}\n");
+}
+
+// The runtime's AXC_E_IO carries its cause in errno; check_axc names it.
+void test_runtime_io_error_names_the_cause(void**)
+{
+    TempDir dir;
+    const std::string missing = dir.file("missing.axc");
+    axc_params p;
+    const std::string msg = error_of([&] { check_axc(axc_params_read_file(&p, missing.c_str()), missing); });
+    assert_string_equal(msg.c_str(), (missing + ": file input/output error: " + std::strerror(ENOENT)).c_str());
+}
+
 }  // namespace
 
 int main()
@@ -256,6 +315,8 @@ int main()
         cmocka_unit_test(test_malformed_observations),
         cmocka_unit_test(test_malformed_truth),
         cmocka_unit_test(test_atomic_write),
+        cmocka_unit_test(test_write_targets),
+        cmocka_unit_test(test_runtime_io_error_names_the_cause),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

@@ -18,6 +18,8 @@
 // exception 1, each with its message on stderr.
 #pragma once
 
+#include <cerrno>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 
@@ -29,10 +31,16 @@ namespace axcam {
 using Rejection = std::string;
 inline bool rejected(const Rejection& r) { return !r.empty(); }
 
-// Throws std::runtime_error("<what>: <axc_strerror(code)>") unless code is AXC_OK.
+// Throws std::runtime_error("<what>: <axc_strerror(code)>") unless code is
+// AXC_OK. For AXC_E_IO the runtime's file helpers leave the cause in errno:
+// it is appended ("...: file input/output error: Permission denied").
 inline void check_axc(int code, const std::string& what)
 {
-    if (code != AXC_OK) throw std::runtime_error(what + ": " + axc_strerror(code));
+    const int cause = errno;
+    if (code == AXC_OK) return;
+    std::string msg = what + ": " + axc_strerror(code);
+    if (code == AXC_E_IO && cause != 0) msg += std::string(": ") + std::strerror(cause);
+    throw std::runtime_error(msg);
 }
 
 }  // namespace axcam

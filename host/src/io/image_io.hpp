@@ -20,7 +20,8 @@ struct Image {
 // std::runtime_error naming the file when it cannot be read.
 Image read_image(const std::string& path, bool grey = false);
 
-// Writes a PNG atomically (temporary file in the same folder, then rename).
+// Writes a PNG as write_text_atomic writes a file (atomic replacement of a
+// regular file, links followed, devices and FIFOs written in place).
 void write_png(const std::string& path, const Image& image);
 
 }  // namespace axcam

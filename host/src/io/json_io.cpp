@@ -2,6 +2,7 @@
 #include "io/json_io.hpp"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -321,20 +322,54 @@ struct TempFile {
     throw std::runtime_error(path + ": " + step + ": " + std::strerror(errno));
 }
 
-}  // namespace
+// path with its symbolic links followed: the file to replace (for a dangling
+// link, the file it names). A link's relative target is relative to the
+// link's folder.
+fs::path follow_links(const std::string& path)
+{
+    fs::path p(path);
+    std::error_code ec;
+    for (int hops = 0; fs::is_symlink(fs::symlink_status(p, ec)); ++hops) {
+        const fs::path next = fs::read_symlink(p, ec);
+        if (ec || hops == 40) {
+            errno = ec ? ec.value() : ELOOP;
+            io_fail(path, "cannot follow the symbolic link");
+        }
+        p = next.is_absolute() ? next : p.parent_path() / next;
+    }
+    return p;
+}
 
-void write_text_atomic(const std::string& path, const std::string& text)
+void write_all(const std::string& path, int fd, const std::string& text)
+{
+    for (size_t done = 0; done < text.size();) {
+        const ssize_t n = write(fd, text.data() + done, text.size() - done);
+        if (n < 0 && errno == EINTR) continue;
+        if (n < 0) io_fail(path, "write failed");
+        done += size_t(n);
+    }
+}
+
+// A device or FIFO: it stays what it is; the text goes to it.
+void write_in_place(const std::string& path, const fs::path& target, const std::string& text)
+{
+    TempFile file;  // only for closing: path stays empty, nothing is removed
+    file.fd = open(target.c_str(), O_WRONLY | O_TRUNC | O_CLOEXEC);
+    if (file.fd < 0) io_fail(path, "cannot open");
+    write_all(path, file.fd, text);
+    const int fd = file.fd;
+    file.fd = -1;
+    if (close(fd) != 0) io_fail(path, "close failed");
+}
+
+// A new file in target's folder, mode 0666 & ~umask as any new file; old:
+// the file it will replace, whose mode it takes (nullptr: none).
+void open_temporary(const std::string& path, const fs::path& target, const struct stat* old, TempFile& tmp)
 {
     static std::atomic<unsigned> counter{0};
-    const fs::path target(path);
     const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-    std::error_code ec;
-    fs::create_directories(dir, ec);
-    if (ec) throw std::runtime_error(path + ": cannot create directory " + dir.string() + ": " + ec.message());
-
     // Hidden, unique name in the same directory: rename() is atomic only
     // within one file system.
-    TempFile tmp;
     for (int attempt = 0; tmp.fd < 0; ++attempt) {
         const std::string name = "." + target.filename().string() + ".tmp." + std::to_string(getpid()) + "." +
                                  std::to_string(counter++);
@@ -347,17 +382,25 @@ void write_text_atomic(const std::string& path, const std::string& text)
             io_fail(path, "cannot create temporary file");
         }
     }
-    for (size_t done = 0; done < text.size();) {
-        const ssize_t n = write(tmp.fd, text.data() + done, text.size() - done);
-        if (n < 0 && errno == EINTR) continue;
-        if (n < 0) io_fail(path, "write failed");
-        done += size_t(n);
-    }
+    if (old && fchmod(tmp.fd, old->st_mode & 07777) != 0) io_fail(path, "cannot set the mode");
+}
+
+// A regular file or none yet: temporary, fsync, rename, fsync the folder.
+void replace_atomically(const std::string& path, const fs::path& target, const struct stat* old,
+                        const std::string& text)
+{
+    const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec) throw std::runtime_error(path + ": cannot create directory " + dir.string() + ": " + ec.message());
+    TempFile tmp;
+    open_temporary(path, target, old, tmp);
+    write_all(path, tmp.fd, text);
     if (fsync(tmp.fd) != 0) io_fail(path, "fsync failed");
     const int fd = tmp.fd;
     tmp.fd = -1;
     if (close(fd) != 0) io_fail(path, "close failed");
-    if (rename(tmp.path.c_str(), path.c_str()) != 0) io_fail(path, "cannot replace the file");
+    if (rename(tmp.path.c_str(), target.c_str()) != 0) io_fail(path, "cannot replace the file");
     tmp.path.clear();
     // Make the rename itself durable; file systems that cannot fsync a
     // directory are not an error.
@@ -366,6 +409,21 @@ void write_text_atomic(const std::string& path, const std::string& text)
         fsync(dfd);
         close(dfd);
     }
+}
+
+}  // namespace
+
+void write_text_atomic(const std::string& path, const std::string& text)
+{
+    const fs::path target = follow_links(path);
+    struct stat st;
+    const bool exists = stat(target.c_str(), &st) == 0;
+    if (exists && S_ISDIR(st.st_mode)) {
+        errno = EISDIR;
+        io_fail(path, "cannot replace the file");
+    }
+    if (exists && !S_ISREG(st.st_mode)) write_in_place(path, target, text);
+    else replace_atomically(path, target, exists ? &st : nullptr, text);
 }
 
 void write_observations(const std::string& path, const Observations& o)

@@ -23,10 +23,15 @@ void write_observations(const std::string& path, const Observations& observation
 Truth read_truth(const std::string& dir);
 void write_truth(const std::string& dir, const Truth& truth);
 
-// Replaces path with text atomically: a temporary file in the same directory,
-// written, flushed and fsync'ed, then renamed over path (and the directory
-// fsync'ed). Missing parent directories are created. On failure the
-// temporary is removed and std::runtime_error thrown.
+// Writes text to path as the runtime's file writers do (docs/promises.md,
+// "Writing files"). A regular file, or none yet, is replaced atomically: a
+// temporary file in the same directory, written and fsync'ed, then renamed
+// over it (and the directory fsync'ed); missing parent directories are
+// created; a replaced file keeps its mode, a new one gets 0666 & ~umask. A
+// symbolic link is followed and its target replaced, the link kept. A
+// device or FIFO is written in place (open, write; no rename). A directory
+// is refused. On failure the temporary is removed and std::runtime_error
+// thrown, naming path and the cause (strerror).
 void write_text_atomic(const std::string& path, const std::string& text);
 
 // {"R": [9 numbers, row-major], "t": [3 numbers]}, as report.json files carry a pose.
