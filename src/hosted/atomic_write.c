@@ -82,8 +82,8 @@ static int write_in_place(const char *path, const unsigned char *buf, size_t siz
    are left to the open that follows, which reports the real cause. */
 static void make_parents(char *path)
 {
-    for (char *p = path + 1; *p; ++p) {
-        if (*p != '/') continue;
+    for (char *p = path; *p; ++p) {
+        if (*p != '/' || p == path) continue;
         *p = '\0';
         (void)mkdir(path, 0777);
         *p = '/';
