@@ -29,9 +29,9 @@ const char *axc_strerror(int code)
     case AXC_E_NONFINITE_PARAM: return "a parameter is NaN or infinite";
     case AXC_E_PARAM_RANGE: return "a parameter does not fit in a float";
     case AXC_E_TRUNCATED: return "file truncated";
-    case AXC_E_BAD_MAGIC: return "not an Axcam parameter or map file (bad magic)";
+    case AXC_E_BAD_MAGIC: return "not the kind of Axcam file expected (.axc parameters or .axm map; bad magic)";
     case AXC_E_VERSION: return "file format version not supported";
-    case AXC_E_OVERSIZED: return "parameter file larger than AXC_FILE_MAX_SIZE";
+    case AXC_E_OVERSIZED: return "parameter file larger than " AXC_STR(AXC_FILE_MAX_SIZE) " bytes (AXC_FILE_MAX_SIZE)";
     case AXC_E_TRAILING_DATA: return "data after the declared end of the file";
     case AXC_E_CRC: return "file CRC-32 mismatch (corrupt)";
     case AXC_E_BAD_RECORD: return "malformed record in the parameter file";

@@ -105,9 +105,13 @@ static void test_read_errors(void **state)
     snprintf(path, sizeof path, "%s/nope.axc", dir);
     assert_err(axc_params_read_file(&p, path), AXC_E_IO);
     assert_err(axc_params_read_file(&p, NULL), AXC_E_ARGUMENT);
-    /* a big file is refused without reading it all */
+    /* a big file is refused without reading it all: a parameter file too
+       long, or (a map file, a JSON text) not a parameter file at all */
     static unsigned char big[AXC_FILE_MAX_SIZE + 100];
     snprintf(path, sizeof path, "%s/big.axc", dir);
+    write_bytes(path, big, sizeof big);
+    assert_err(axc_params_read_file(&p, path), AXC_E_BAD_MAGIC);
+    memcpy(big, "\x89" "AXC\r\n\x1a\n", 8);
     write_bytes(path, big, sizeof big);
     assert_err(axc_params_read_file(&p, path), AXC_E_OVERSIZED);
     /* a text file */

@@ -7,6 +7,7 @@
 #include <unistd.h>
 #include "axcam.h"
 #include "../internal.h"
+#include "../param_format.h"
 
 int axc_params_read_file(axc_params *params, const char *path)
 {
@@ -19,7 +20,10 @@ int axc_params_read_file(axc_params *params, const char *path)
     const size_t n = fread(buf, 1, AXC_FILE_MAX_SIZE + 1, fp);
     const int failed = ferror(fp);
     fclose(fp);
+    /* What the file is before how long it is: a map file or a JSON text is
+       not a parameter file, whatever its size. */
     int err = failed ? AXC_E_IO
+            : n >= sizeof axc__magic && memcmp(buf, axc__magic, sizeof axc__magic) ? AXC_E_BAD_MAGIC
             : n > AXC_FILE_MAX_SIZE ? AXC_E_OVERSIZED
             : axc_params_decode(params, buf, n);
     free(buf);

@@ -16,9 +16,13 @@
 #include <string>
 #include <utility>
 
+#include <opencv2/aruco/charuco.hpp>
+#include <opencv2/imgcodecs.hpp>
+
 #include "axcam.h"
 #include "axcam_map.h"
 #include "io/image_io.hpp"
+#include "vision/board.hpp"
 #include "core/model_math.hpp"
 #include "support/ocamcalib_reference.h"
 
@@ -81,7 +85,7 @@ void test_bad_input_gets_clear_errors(void**)
     assert_true(contains(r, "/nonexistent.json"));
     r = run("synth --views many -o " + dir);
     assert_int_equal(r.status, 2);
-    assert_true(contains(r, "--views expects a number"));
+    assert_true(contains(r, "--views expects a whole number in [1, 100000]: 'many' is not a number"));
     r = run("info " + std::string(AXC_TEST_SOURCE_DIR) + "/test_model.c");  // not a parameter file
     assert_int_equal(r.status, 1);
     assert_true(contains(r, "bad magic"));
@@ -303,7 +307,8 @@ void test_undistort(void**)
 std::vector<std::string> command_names()
 {
     const Run r = run("--help");
-    std::istringstream in(r.out.substr(r.out.find("commands:") + 9));
+    const size_t at = r.out.find("commands:") + 9;
+    std::istringstream in(r.out.substr(at, r.out.find('\n', at) - at));  // that line only
     std::vector<std::string> names;
     for (std::string w; in >> w;) names.push_back(w);
     assert_true(names.size() >= 15);
@@ -385,7 +390,7 @@ void test_malformed_values_are_refused(void**)
         {"detect a.png -o " + d + "/o.json --board", "--board needs a value"},  // at the end of the line
         {"calibrate " + obs + " --model --linear-only" + out, "--model needs a value"},
         {"calibrate " + obs + " --compare=no" + out, "--compare takes no value"},
-        {"calibrate " + obs + " --dist-order abc" + out, "--dist-order expects a number: 'abc' is not a number"},
+        {"calibrate " + obs + " --dist-order abc" + out, "--dist-order expects a whole number in [1, 10]: 'abc' is not a number"},
         {"undistort " + d + "/cam.axc --size 12 --export-map " + d + "/m.axm", "--size expects WxH"},
         {"patterns --screen 12 -o " + d + "/pat", "--screen expects WxH"},
     });
@@ -413,6 +418,232 @@ void test_messages_say_what_is_wrong(void**)
     assert_true(contains(r, "line 1: 'inf' is not a finite number"));
 }
 
+// ---- messages: nothing dropped or overwritten quietly, no library's raw log ----
+
+bool exists(const std::string& path) { return std::ifstream(path).good(); }
+
+// A ChArUco board drawn flat, 60 px squares: what detect finds whole.
+void write_board_png(const std::string& path, const std::string& spec)
+{
+    const axcam::BoardSpec b = axcam::parse_board(spec);
+    auto dict = cv::aruco::getPredefinedDictionary(axcam::aruco_dictionary_id(b.dictionary));
+    auto board = cv::aruco::CharucoBoard::create(b.cols + 1, b.rows + 1, float(b.square_m), float(b.marker_m), dict);
+    cv::Mat img;
+    board->draw(cv::Size((b.cols + 1) * 60 + 80, (b.rows + 1) * 60 + 80), img, 40, 1);
+    assert_true(cv::imwrite(path, img));
+}
+
+void write_grey_png(const std::string& path, unsigned w, unsigned h, uint8_t level)
+{
+    axcam::Image img;
+    img.format = AXC_PIXEL_GREY;
+    img.width = w;
+    img.height = h;
+    img.pixels.assign(size_t(w) * h, level);
+    axcam::write_png(path, img);
+}
+
+// A line as a library prints it by itself: glog ("W1219 23:44:10.797245 ..."),
+// OpenCV ("[ WARN:0@0.006] ..."), libpng, libjpeg.
+bool raw_library_line(const Run& r)
+{
+    std::istringstream in(r.out);
+    for (std::string line; std::getline(in, line);) {
+        if (!line.rfind("[ WARN", 0) || !line.rfind("[ERROR", 0) || !line.rfind("libpng", 0) ||
+            !line.rfind("Corrupt JPEG", 0))
+            return true;
+        if (line.size() > 5 && std::strchr("IWEF", line[0]) && std::isdigit(static_cast<unsigned char>(line[1])) &&
+            std::isdigit(static_cast<unsigned char>(line[4])))
+            return true;
+    }
+    return false;
+}
+
+// undistort d1/room.png d2/room.png: one output name for two images. Refused
+// before anything is written (it said "2 of 2" and wrote one file).
+void test_undistort_refuses_one_name_for_two_images(void**)
+{
+    const std::string cam = dir + "/undistort.axc", image = dir + "/room.png";  // test_undistort's
+    std::system(("mkdir -p " + dir + "/d1 " + dir + "/d2 && cp " + image + " " + dir + "/d1/room.png && cp " + image +
+                 " " + dir + "/d2/room.jpg").c_str());
+    const Run r = run("undistort " + cam + " --size 64x48 " + dir + "/d1/room.png " + dir + "/d2/room.jpg -o " + dir +
+                      "/same --export-map " + dir + "/same.axm");
+    assert_int_equal(r.status, 2);
+    assert_true(contains(r, (dir + "/d1/room.png and " + dir + "/d2/room.jpg would both be written to " + dir +
+                             "/same/room.png").c_str()));
+    assert_false(exists(dir + "/same/room.png"));
+    assert_false(exists(dir + "/same.axm"));
+}
+
+// One small image named first does not decide the session's size: it is the
+// one skipped, by name (it made every other image "of another size").
+void test_detect_uses_the_majority_size(void**)
+{
+    const std::string d = dir + "/sizes";
+    std::system(("mkdir -p " + d).c_str());
+    write_grey_png(d + "/a_small.png", 50, 40, 128);
+    write_board_png(d + "/b.png", "charuco:8x6:0.04");
+    write_board_png(d + "/c.png", "charuco:8x6:0.04");
+    Run r = run("detect " + d + "/a_small.png " + d + "/b.png " + d + "/c.png --board charuco:8x6:0.04 -o " + d +
+                "/obs.json");
+    if (r.status) std::printf("%s\n", r.out.c_str());
+    assert_int_equal(r.status, 0);
+    assert_true(contains(r, "a_small.png"));
+    assert_true(contains(r, "skipped: image is 50x40, the other 2 image(s) 620x500"));
+    assert_true(contains(r, "detect: 2 of 3 images used -> "));
+    // two sizes, one image each: no camera to prefer, both named
+    write_board_png(d + "/other.png", "charuco:6x5:0.04");
+    r = run("detect " + d + "/b.png " + d + "/other.png --board charuco:8x6:0.04 -o " + d + "/obs2.json");
+    assert_int_equal(r.status, 1);
+    assert_true(contains(r, "none is the majority"));
+    assert_true(contains(r, ("620x500: " + d + "/b.png").c_str()));
+    assert_false(exists(d + "/obs2.json"));
+}
+
+// Every 64-bit seed is its own session (above 2^63 they all gave one); a
+// seed outside 0..2^64-1 is refused.
+void test_synth_seeds_are_64_bit(void**)
+{
+    const std::string d = dir + "/seeds";
+    assert_int_equal(run("synth --views 1 --seed 9223372036854775808 -o " + d + "/a").status, 0);
+    assert_int_equal(run("synth --views 1 --seed 9223372036854775809 -o " + d + "/b").status, 0);
+    assert_int_equal(run("synth --views 1 --seed 18446744073709551615 -o " + d + "/c").status, 0);
+    std::ifstream fa(d + "/a/observations.json"), fb(d + "/b/observations.json");
+    const std::string a((std::istreambuf_iterator<char>(fa)), std::istreambuf_iterator<char>());
+    const std::string b((std::istreambuf_iterator<char>(fb)), std::istreambuf_iterator<char>());
+    assert_true(a.size() > 100);
+    assert_true(a != b);
+    assert_usage_errors(d, {
+        {"synth --views 1 --seed 18446744073709551616 -o " + d + "/x", "--seed expects a whole number in [0, 18446744073709551615]"},
+        {"synth --views 1 --seed -1 -o " + d + "/x", "got '-1'"},
+        {"synth --views 1 --seed 1.5 -o " + d + "/x", "got '1.5'"},
+    });
+    assert_false(exists(d + "/x/observations.json"));
+}
+
+// detect says "-> FILE" only for a file it wrote, and names each unreadable
+// image with its reason; the libraries' own lines (libpng, OpenCV) are not
+// printed raw, and -v shows them as axcam's.
+void test_detect_says_what_happened(void**)
+{
+    const std::string d = dir + "/unreadable";
+    std::system(("mkdir -p " + d).c_str());
+    write_grey_png(d + "/blank.png", 200, 150, 128);
+    Run r = run("detect " + d + "/blank.png --board charuco:8x6:0.04 -o " + d + "/obs.json");
+    assert_int_equal(r.status, 1);
+    assert_false(contains(r, "->"));
+    assert_true(contains(r, ("axcam detect: the board was found in none of the 1 image(s); " + d +
+                             "/obs.json not written").c_str()));
+    assert_false(exists(d + "/obs.json"));
+
+    std::ofstream(d + "/junk.png") << "not an image";
+    axcam::Image noise;  // a PNG cut in the middle of its pixels
+    noise.format = AXC_PIXEL_GREY;
+    noise.width = noise.height = 128;
+    for (size_t k = 0; k < 128 * 128; ++k) noise.pixels.push_back(uint8_t(k * 2654435761u >> 24));
+    axcam::write_png(d + "/cut.png", noise);
+    assert_int_equal(truncate((d + "/cut.png").c_str(), 2000), 0);
+    const std::string images = d + "/junk.png " + d + "/cut.png " + d + "/missing.png";
+    r = run("detect " + images + " --board charuco:8x6:0.04 -o " + d + "/obs.json");
+    assert_int_equal(r.status, 1);
+    assert_true(contains(r, "none of the 3 image(s) could be read:"));
+    assert_true(contains(r, (d + "/junk.png: cannot read the image: not an image file").c_str()));
+    assert_true(contains(r, (d + "/cut.png: cannot read the image: corrupt or truncated image (libpng error").c_str()));
+    assert_true(contains(r, (d + "/missing.png: cannot read the image: No such file or directory").c_str()));
+    assert_false(raw_library_line(r));
+    r = run("detect " + images + " --board charuco:8x6:0.04 -o " + d + "/obs.json -v");
+    assert_true(contains(r, ("axcam: image " + d + "/cut.png: libpng error").c_str()));
+    assert_false(raw_library_line(r));
+}
+
+// Ceres' glog lines (a camera that does not fit the corners: residuals not
+// finite; a calibration whose covariance is singular) reach the terminal only
+// with -v, and then as axcam's.
+void test_ceres_log_lines_only_with_v(void**)
+{
+    const std::string d = options_session(), cam = d + "/cam.axc";  // cam.axc: another camera
+    Run r = run("eval " + cam + " --truth " + d);
+    assert_false(raw_library_line(r));
+    assert_false(contains(r, "residual_block.cc"));
+    r = run("eval " + cam + " --truth " + d + " -v");
+    assert_true(contains(r, "axcam: ceres: warning (residual_block.cc:"));
+    assert_false(raw_library_line(r));
+    const std::string s = dir + "/twelve";
+    assert_int_equal(run("synth --views 12 --seed 5 -o " + s).status, 0);
+    r = run("report " + cam + " " + s + "/observations.json -o " + s + "/report");
+    assert_false(raw_library_line(r));
+    assert_false(contains(r, "residual_block.cc"));
+    const std::string six = dir + "/six";
+    assert_int_equal(run("synth --views 6 --seed 1 -o " + six).status, 0);
+    r = run("calibrate " + six + "/observations.json --centre 0,0 -o " + six + "/cam.axc");
+    assert_false(raw_library_line(r));
+    assert_false(contains(r, "covariance_impl.cc"));
+    r = run("calibrate " + six + "/observations.json --centre 0,0 -o " + six + "/cam.axc --verbose");
+    assert_true(contains(r, "axcam: ceres: warning (covariance_impl.cc:"));
+}
+
+// info and convert say what the file is; centre with no views is a data error.
+void test_files_are_named_for_what_they_are(void**)
+{
+    const std::string d = options_session(), cam = d + "/cam.axc";
+    assert_int_equal(run("undistort " + cam + " --export-map " + d + "/view.axm").status, 0);
+    Run r = run("info " + d + "/view.axm");
+    assert_int_equal(r.status, 1);
+    assert_true(contains(r, "view.axm: not an Axcam parameter file (bad magic): it is an Axcam map file (.axm)"));
+    assert_false(contains(r, "AXC_FILE_MAX_SIZE"));
+    r = run("info " + d + "/observations.json");
+    assert_int_equal(r.status, 1);
+    assert_true(contains(r, "observations.json: not an Axcam parameter file (bad magic): it is JSON text"));
+    std::ofstream(d + "/hello.txt") << "hello\n";
+    r = run("convert --from ocamcalib " + d + "/hello.txt -o " + d + "/x.axc");
+    assert_int_equal(r.status, 1);
+    assert_true(contains(r, "hello.txt: not an OCamCalib calib_results.txt: it does not begin"));
+    assert_false(contains(r, "radial function unknown"));
+    r = run("convert --from ocamcalib " + cam + " -o " + d + "/x.axc");
+    assert_int_equal(r.status, 1);
+    assert_true(contains(r, "cam.axc: not an OCamCalib calib_results.txt: it is an Axcam parameter file (.axc)"));
+    assert_false(exists(d + "/x.axc"));
+    std::ofstream(d + "/none.json") << "{\"image_width\": 100, \"image_height\": 100, \"views\": []}";
+    r = run("centre " + d + "/none.json");
+    assert_int_equal(r.status, 1);
+    assert_true(contains(r, ("axcam centre: " + d + "/none.json: has no views").c_str()));
+}
+
+// A whole-number option is whole and in range (3.7 and 1e10 were cut to an
+// int); a compound value has nothing after it (sscanf took "14x10junk").
+void test_values_are_read_whole(void**)
+{
+    const std::string d = options_session(), obs = d + "/observations.json", out = " -o " + d + "/x.axc";
+    const std::string synth = "synth --views 2 -o " + d + "/x ";
+    assert_usage_errors(d, {
+        {"synth --views 3.7 -o " + d + "/x", "--views expects a whole number in [1, 100000]: '3.7' is not a whole number"},
+        {"synth --views 1e10 -o " + d + "/x", "--views expects a whole number in [1, 100000]: '1e10' is out of range"},
+        {"calibrate " + obs + " --dist-order 2.5" + out, "--dist-order expects a whole number in [1, 10]"},
+        {"undistort " + d + "/cam.axc --grid 2.5 --map mesh --export-map " + d + "/m.axm", "--grid expects a whole number in [1, 8]"},
+        {synth + "--board 14x10junk", "--board expects COLSxROWS inner corners, each 2..1000, e.g. 14x10, got '14x10junk'"},
+        {synth + "--board 14x10.5", "got '14x10.5'"},
+        {synth + "--distance 0.3:1x", "--distance expects MIN:MAX in metres, e.g. 0.3:1, got '0.3:1x'"},
+        {synth + "--distance nan:1", "got 'nan:1'"},
+        {synth + "--dense 4junk", "--dense expects STEP[:SIGMA_MM], STEP >= 1 px and SIGMA_MM >= 0, e.g. 4:0.02, got '4junk'"},
+        {synth + "--render charcuo", "--render: charuco or checkerboard"},
+        {synth + "--render charuco --patterns 64x64junk", "--patterns expects WxH[:WMxHM[:P]]"},
+        {synth + "--render charuco --patterns -5x10", "got '-5x10'"},
+        {"centre " + obs + " --plot " + d + "/s.png --surface 9:2x", "--surface expects N:STEP"},
+        {"centre " + obs + " --plot " + d + "/s.png --surface 9.5:2", "got '9.5:2'"},
+    });
+    assert_false(exists(d + "/x/observations.json"));
+    assert_false(exists(d + "/m.axm"));
+    assert_false(exists(d + "/s.png"));
+}
+
+// An option given twice: the last value is used, as getopt's tools do.
+void test_last_value_wins(void**)
+{
+    const Run r = run("synth --views 5 --views 2 -o " + dir + "/twice");
+    assert_int_equal(r.status, 0);
+    assert_true(contains(r, "synth: 2 views"));
+}
+
 }  // namespace
 
 int main()
@@ -429,6 +660,14 @@ int main()
         cmocka_unit_test(test_unknown_options_are_refused),
         cmocka_unit_test(test_malformed_values_are_refused),
         cmocka_unit_test(test_messages_say_what_is_wrong),
+        cmocka_unit_test(test_undistort_refuses_one_name_for_two_images),
+        cmocka_unit_test(test_detect_uses_the_majority_size),
+        cmocka_unit_test(test_synth_seeds_are_64_bit),
+        cmocka_unit_test(test_detect_says_what_happened),
+        cmocka_unit_test(test_ceres_log_lines_only_with_v),
+        cmocka_unit_test(test_files_are_named_for_what_they_are),
+        cmocka_unit_test(test_values_are_read_whole),
+        cmocka_unit_test(test_last_value_wins),
     };
     const int failed = cmocka_run_group_tests(tests, nullptr, nullptr);
     std::system(("rm -rf " + dir).c_str());

@@ -1,6 +1,7 @@
 // args.cpp — argument parsing and the helpers every subcommand shares.
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -78,15 +79,19 @@ Args parse(int argc, char** argv, const Command& c)
             if (has_value) value = s.substr(eq + 1);
         } else if (s == "-o") {
             key = "output";
+        } else if (s == "-v") {
+            ++a.verbosity;
+            continue;
         } else if (s.size() > 1 && s[0] == '-' && std::isalpha(static_cast<unsigned char>(s[1]))) {
             throw unknown_option(s, s.substr(1), c);  // a negative number stays positional
         } else {
             a.positional.push_back(s);
             continue;
         }
-        if (listed(c.flags, key)) {
+        if (listed(c.flags, key) || key == "verbose") {
             if (has_value) throw std::invalid_argument(typed + " takes no value, got '" + value + "'");
-            a.options[key] = "1";
+            if (key == "verbose") ++a.verbosity;
+            else a.options[key] = "1";
             continue;
         }
         if (!listed(c.options, key)) throw unknown_option(typed, key, c);
@@ -119,6 +124,76 @@ void size_option(const Args& a, const std::string& key, unsigned max, unsigned* 
                                     " px a side");
     *w = unsigned(sw);
     *h = unsigned(sh);
+}
+
+int integer(const Args& a, const std::string& key, int def, int lo, int hi)
+{
+    double v = def;
+    const std::string s = a.get(key);
+    Rejection why = a.has(key) ? number_rejection(s, &v) : Rejection{};
+    if (!rejected(why) && v != std::floor(v)) why = "'" + s + "' is not a whole number";
+    if (!rejected(why) && (v < lo || v > hi)) why = "'" + s + "' is out of range";
+    if (rejected(why))
+        throw std::invalid_argument("--" + key + " expects a whole number in [" + std::to_string(lo) + ", " +
+                                    std::to_string(hi) + "]: " + why);
+    return int(v);
+}
+
+uint64_t u64_option(const Args& a, const std::string& key, uint64_t def)
+{
+    if (!a.has(key)) return def;
+    const std::string s = a.get(key);
+    errno = 0;
+    const unsigned long long v = std::strtoull(s.c_str(), nullptr, 10);
+    if (s.empty() || s.size() > 20 || s.find_first_not_of("0123456789") != std::string::npos || errno == ERANGE)
+        throw std::invalid_argument("--" + key + " expects a whole number in [0, 18446744073709551615], got '" + s +
+                                    "'");
+    return v;
+}
+
+std::vector<std::string> split_fields(const std::string& s, char sep)
+{
+    std::vector<std::string> out(1);
+    for (char ch : s) {
+        if (ch == sep) out.emplace_back();
+        else out.back() += ch;
+    }
+    return out;
+}
+
+bool split_numbers(const std::string& s, char sep, std::vector<double>& out)
+{
+    out.clear();
+    for (const std::string& field : split_fields(s, sep)) {
+        double v;
+        if (rejected(number_rejection(field, &v))) return false;
+        out.push_back(v);
+    }
+    return true;
+}
+
+std::string file_kind(const std::string& path)
+{
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec)) return "a folder";
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    if (!f) return "";
+    unsigned char b[512];
+    const size_t n = std::fread(b, 1, sizeof b, f);
+    std::fclose(f);
+    const std::string head(reinterpret_cast<const char*>(b), n);
+    // the magics of docs/parameter-file.md and docs/map-file.md, then common formats
+    if (!n) return "an empty file";
+    if (head.rfind("\x89" "AXC\r\n\x1a\n", 0) == 0) return "an Axcam parameter file (.axc)";
+    if (head.rfind("\x89" "AXM\r\n\x1a\n", 0) == 0) return "an Axcam map file (.axm)";
+    if (head.rfind("\x89PNG", 0) == 0) return "a PNG image";
+    if (head.rfind("\xff\xd8\xff", 0) == 0) return "a JPEG image";
+    if (std::find(head.begin(), head.end(), '\0') != head.end()) return "binary data";
+    const size_t first = head.find_first_not_of(" \t\r\n");
+    if (first != std::string::npos && (head[first] == '{' || head[first] == '[')) return "JSON text";
+    for (unsigned char c : head)
+        if (c < 0x20 && c != '\t' && c != '\n' && c != '\r') return "binary data";
+    return "text";
 }
 
 axc_params read_camera(const std::string& path)

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <map>
 #include <stdexcept>
@@ -37,7 +38,8 @@ inline Rejection number_rejection(const std::string& s, double* v)
 
 struct Args {
     std::vector<std::string> positional;
-    std::map<std::string, std::string> options;
+    std::map<std::string, std::string> options;  // an option given twice: the last value
+    int verbosity = 0;                           // how many -v (--verbose)
     bool has(const std::string& k) const { return options.count(k) != 0; }
     std::string get(const std::string& k, const std::string& def = "") const
     {
@@ -63,15 +65,38 @@ Kind kind_option(const Args& a, const std::string& key, Kind def)
     return def;
 }
 
+// --key as a whole number in [lo, hi] (def without it); std::invalid_argument
+// naming the option for a fraction (3.7), a value out of range (1e10) or a word.
+int integer(const Args& a, const std::string& key, int def, int lo, int hi);
+
+// --key as an unsigned 64-bit number (def without it), every value 0..2^64-1
+// its own: decimal digits only, std::invalid_argument naming the option otherwise.
+uint64_t u64_option(const Args& a, const std::string& key, uint64_t def);
+
+// s cut at every sep ("" is one empty field).
+std::vector<std::string> split_fields(const std::string& s, char sep);
+// s as sep-separated finite numbers: true with all of them; false if any field
+// is not a number (trailing text, an empty field, nan).
+bool split_numbers(const std::string& s, char sep, std::vector<double>& out);
+// v is a whole number in [lo, hi].
+inline bool whole_in(double v, double lo, double hi) { return v == std::floor(v) && v >= lo && v <= hi; }
+
 struct Command;
 // The arguments of one subcommand; std::invalid_argument for an option that
 // is not c's (named, with c's options listed), a flag given a value, or a
-// value option given none.
+// value option given none. -v and --verbose, every command's, count into
+// verbosity; an option given twice keeps its last value (as getopt's tools do).
 Args parse(int argc, char** argv, const Command& c);
 
 // --key WxH in pixels, each side 1..max; std::invalid_argument naming the
 // option otherwise (malformed, or too large with the limit).
 void size_option(const Args& a, const std::string& key, unsigned max, unsigned* w, unsigned* h);
+
+// What the file is, from its first bytes, for messages: "an Axcam parameter
+// file (.axc)", "an Axcam map file (.axm)", "a PNG image", "a JPEG image",
+// "JSON text", "text", "binary data", "an empty file", "a folder"; "" when
+// it cannot be opened.
+std::string file_kind(const std::string& path);
 
 // A parameter file that also passes axc_model_init; std::runtime_error naming it.
 axc_params read_camera(const std::string& path);

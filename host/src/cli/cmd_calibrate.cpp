@@ -58,7 +58,8 @@ const char* const detect_help =
     "  that axcam calibrate reads. SPEC: checkerboard:COLSxROWS:SQUARE (whole boards only)\n"
     "  or charuco:COLSxROWS:SQUARE[:MARKER[:DICT]] (partial boards too); COLSxROWS counts\n"
     "  inner corners, lengths in metres. Each image gets a status; unusable images are\n"
-    "  reported and skipped (docs/detection.md).\n";
+    "  reported and skipped (docs/detection.md), among them images of another size than\n"
+    "  most (a session is one camera).\n";
 
 static json status_json(const std::vector<ImageStatus>& status)
 {
@@ -81,10 +82,12 @@ static Observations detect_and_write(const std::vector<std::string>& images, con
                     s.used ? (std::to_string(s.corners) + " corners").c_str() : ("skipped: " + s.reason).c_str());
         used += s.used;
     }
-    std::printf("detect: %zu of %zu images used -> %s\n", used, images.size(), obs_path.c_str());
-    if (!used) throw std::runtime_error("detect: the board was found in no image");
+    if (!used)
+        throw std::runtime_error("the board was found in none of the " + std::to_string(images.size()) +
+                                 " image(s); " + obs_path + " not written");
     write_observations(obs_path, d.observations);
     if (!status_path.empty()) write_text_atomic(status_path, status_json(d.status).dump(2) + "\n");
+    std::printf("detect: %zu of %zu images used -> %s\n", used, images.size(), obs_path.c_str());  // once written
     return d.observations;
 }
 
@@ -143,7 +146,7 @@ static std::vector<std::string> images_in(const std::string& dir)
 
 static int cmd_compare(const Args& a, const Observations& obs, SensorKind sensor)
 {
-    const int folds = static_cast<int>(a.number("folds", 5));
+    const int folds = integer(a, "folds", 5, 2, 1000);
     const auto rows = default_model_rows(sensor);
     auto results = compare_models(obs, rows, folds);
     if (a.has("reference")) {
@@ -232,9 +235,9 @@ static CalibrationOptions calibration_options(const Args& a)
 {
     CalibrationOptions o;
     o.model = kind_option(a, "model", o.model);
-    o.dist_params = static_cast<int>(a.number("dist-order", o.dist_params));
+    o.dist_params = integer(a, "dist-order", o.dist_params, 1, AXC_POLY_MAX_DEGREE / 2 + 1);
     o.shift_params =
-        static_cast<int>(a.number("shift-order", o.model == ModelKind::noncentral ? o.shift_params : 0));
+        integer(a, "shift-order", o.model == ModelKind::noncentral ? o.shift_params : 0, 0, AXC_POLY_MAX_DEGREE / 2);
     o.sensor = kind_option(a, "sensor", o.model == ModelKind::ocam ? SensorKind::affine : o.sensor);
     o.cost = kind_option(a, "cost", o.cost);
     set_loss(a.get("loss", "none"), o);

@@ -61,15 +61,6 @@ std::vector<std::string> split_commas(const std::string& s)
     return out;
 }
 
-int integer(const Args& a, const std::string& key, int def, int lo, int hi)
-{
-    const double v = a.number(key, def);
-    if (v != std::floor(v) || v < lo || v > hi)
-        throw std::invalid_argument("--" + key + " expects a whole number in [" + std::to_string(lo) + ", " +
-                                    std::to_string(hi) + "]");
-    return int(v);
-}
-
 void list_cameras(const std::vector<std::string>& paths)
 {
     const std::vector<std::string> found = paths.empty() ? capture::discover_cameras() : paths;

@@ -57,12 +57,24 @@ void plot_surface(const std::string& path, const std::vector<double>& v, int n, 
     plot::save_png(path, img);
 }
 
+// --surface N:STEP: N whole, 3..201, STEP > 0 px.
+void surface_option(const std::string& spec, int* n, double* step)
+{
+    std::vector<double> v;
+    if (!split_numbers(spec, ':', v) || v.size() != 2 || !whole_in(v[0], 3, 201) || !(v[1] > 0))
+        throw std::invalid_argument("--surface expects N:STEP, N a whole number in 3..201 and STEP > 0 px, e.g. "
+                                    "21:1, got '" + spec + "'");
+    *n = int(v[0]);
+    *step = v[1];
+}
+
 }  // namespace
 
 int cmd_centre(const Args& a)
 {
     if (a.positional.size() != 1) throw std::invalid_argument("centre: OBS.json expected");
     const Observations obs = thin_for_centre_search(read_observations(a.positional[0]));
+    if (obs.views.empty()) throw std::runtime_error(a.positional[0] + ": has no views: nothing to search the centre with");
     HbOptions base;
     const std::string model = a.get("model", "noncentral");
     if (model != "central" && model != "noncentral") throw std::invalid_argument("--model: central or noncentral");
@@ -71,6 +83,9 @@ int cmd_centre(const Args& a)
     const std::string criterion = a.get("criterion", "hb");
     if (criterion != "hb" && criterion != "radial") throw std::invalid_argument("--criterion: hb or radial");
     o.criterion = criterion == "hb" ? CentreCriterion::hb_rms : CentreCriterion::radial;
+    int n = 21;
+    double step = 1;
+    if (a.has("surface")) surface_option(a.get("surface"), &n, &step);
     const CentreSearchResult r = find_distortion_centre(obs, base, o);
     std::printf("centre: (%.3f, %.3f) px, criterion %.6g, %d evaluations, %.2f s\n", r.centre[0], r.centre[1],
                 r.criterion, r.evaluations, r.seconds);
@@ -88,11 +103,6 @@ int cmd_centre(const Args& a)
         out["error_px"] = err;
     }
     if (a.has("plot")) {
-        int n = 21;
-        double step = 1;
-        if (a.has("surface") && std::sscanf(a.get("surface").c_str(), "%d:%lf", &n, &step) != 2)
-            throw std::invalid_argument("--surface expects N:STEP, e.g. 21:1");
-        if (n < 3 || n > 201 || !(step > 0)) throw std::invalid_argument("--surface: N in 3..201, STEP > 0");
         const std::vector<double> s = criterion_surface(obs, base, o.criterion, r.centre, n, step);
         plot_surface(a.get("plot"), s, n, step, r.centre, has_truth ? truth : nullptr);
         out["surface"] = {{"n", n}, {"step_px", step}, {"values", s}};

@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <map>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -25,7 +26,8 @@ const char* const undistort_help =
     "         [--size WxH] [--yaw DEG] [--pitch DEG] [--roll DEG] [--depth D [--depth-shape plane|sphere]]\n"
     "         [--map full|mesh] [--grid G] [--border constant|replicate] [--export-map FILE]\n"
     "         [IMAGES...] [-o DIR]\n"
-    "  Views the camera's images through a virtual camera and writes DIR/<name>.png.\n"
+    "  Views the camera's images through a virtual camera and writes DIR/<name>.png\n"
+    "  (two images of one name, as d1/room.png d2/room.png, are refused).\n"
     "  --view   perspective (default; --fov 120), equirect (200), cylindrical (200),\n"
     "           fisheye (equidistant, 190); --fov is the horizontal field of view\n"
     "  --size   output size (default: the camera's)   --yaw/--pitch/--roll: view direction\n"
@@ -33,6 +35,23 @@ const char* const undistort_help =
     "           at infinity. Matters for non-central cameras only.\n"
     "  --map    full: 6 bytes per output pixel, 1/32 px (default); mesh: nodes every 2^G px (G = 4)\n"
     "  --export-map FILE  also write the map file (docs/map-file.md) for devices\n";
+
+// Each image is written to DIR/<its name without extension>.png: two images
+// of one name (d1/room.png, d2/room.jpg) would be one file. Refused before
+// anything is read or written rather than renamed (which output came from
+// which input would then depend on the order of the arguments).
+static void check_distinct_outputs(const std::vector<std::string>& images, const std::string& dir)
+{
+    std::map<std::string, std::string> by_name;
+    for (const std::string& path : images) {
+        const std::string name = std::filesystem::path(path).stem().string();
+        const auto [first, fresh] = by_name.emplace(name, path);
+        if (!fresh)
+            throw std::invalid_argument(first->second + " and " + path + " would both be written to " +
+                                        (std::filesystem::path(dir) / (name + ".png")).string() +
+                                        ": give images of distinct names, or undistort them into separate -o folders");
+    }
+}
 
 int cmd_undistort(const Args& a)
 {
@@ -65,8 +84,7 @@ int cmd_undistort(const Args& a)
     if (map == "full") o.map_kind = AXC_MAP_FULL;
     else if (map == "mesh") o.map_kind = AXC_MAP_MESH;
     else throw std::invalid_argument("--map: full or mesh");
-    o.grid_log2 = static_cast<int>(a.number("grid", 4));
-    if (o.grid_log2 < 1 || o.grid_log2 > AXC_MAX_GRID_LOG2) throw std::invalid_argument("--grid: 1..8");
+    o.grid_log2 = integer(a, "grid", 4, 1, AXC_MAX_GRID_LOG2);
     const std::string border = a.get("border", "constant");
     if (border == "constant") o.border = AXC_BORDER_CONSTANT;
     else if (border == "replicate") o.border = AXC_BORDER_REPLICATE;
@@ -76,6 +94,7 @@ int cmd_undistort(const Args& a)
     if (images.empty() && !a.has("export-map"))
         throw std::invalid_argument("undistort: give images (and -o DIR) or --export-map FILE");
     if (!images.empty() && !a.has("output")) throw std::invalid_argument("undistort: -o DIR is required");
+    check_distinct_outputs(images, a.get("output"));
 
     const axc_view v = make_view(o, camera);
     axc_map m;
@@ -110,7 +129,7 @@ int cmd_render(const Args& a)
     if (!a.has("output")) throw std::invalid_argument("render: -o IMAGE.png is required");
     RoomOptions o;
     o.square_m = a.number("square", o.square_m);
-    o.supersampling = static_cast<int>(a.number("supersampling", o.supersampling));
+    o.supersampling = integer(a, "supersampling", o.supersampling, 1, 16);
     Image img;
     if (a.has("truth")) {
         const Truth truth = read_truth(a.get("truth"));

@@ -1,5 +1,6 @@
 // cmd_model.cpp — the runtime's model from the command line: axcam project, unproject, info and convert.
 #include <algorithm>
+#include <cerrno>
 #include <cfloat>
 #include <cmath>
 #include <cstdio>
@@ -30,9 +31,23 @@ const char* const unproject_help =
     "  Reads lines 'u v' and prints the ray 'ox oy oz dx dy dz' (origin in metres,\n"
     "  unit direction), or six nan and the reason.\n";
 
+// read_camera; a file of another kind is named for what it is.
+static axc_params camera_file(const std::string& path)
+{
+    try {
+        return read_camera(path);
+    } catch (const std::runtime_error&) {
+        const std::string kind = file_kind(path);
+        if (kind.empty() || kind == "an Axcam parameter file (.axc)") throw;  // missing, or a damaged .axc: as said
+        std::string hint;
+        if (kind == "text") hint = " (an OCamCalib calib_results.txt is imported by axcam convert --from ocamcalib)";
+        throw std::runtime_error(path + ": not an Axcam parameter file (bad magic): it is " + kind + hint);
+    }
+}
+
 static axc_model model_of(const std::string& path)
 {
-    const axc_params p = read_camera(path);
+    const axc_params p = camera_file(path);
     axc_model m;
     axc_model_init(&m, &p);
     return m;
@@ -102,7 +117,7 @@ static json radial_json(const axc_radial_params& r)
 int cmd_info(const Args& a)
 {
     if (a.positional.size() != 1) throw std::invalid_argument("info: one CAM.axc expected");
-    const axc_params p = read_camera(a.positional[0]);
+    const axc_params p = camera_file(a.positional[0]);
     axc_model m;
     axc_model_init(&m, &p);
     float s, c;
@@ -136,18 +151,41 @@ const char* const convert_help =
     "usage: axcam convert --from ocamcalib calib_results.txt -o CAM.axc\n"
     "  Imports an OCamCalib calibration exactly (see docs/model.md).\n";
 
+// OCamCalib's calib_results.txt: '#' comment lines, then numbers, the first
+// the length of the polynomial ss.
+static bool starts_with_number(const std::string& text)
+{
+    size_t at = 0;
+    for (;;) {
+        at = text.find_first_not_of(" \t\r\n", at);
+        if (at == std::string::npos || text[at] != '#') break;
+        at = text.find('\n', at);
+    }
+    return at != std::string::npos && std::strchr("+-.0123456789", text[at]) != nullptr && text[at] != '\0';
+}
+
 int cmd_convert(const Args& a)
 {
     if (a.get("from") != "ocamcalib") throw std::invalid_argument("convert: --from ocamcalib is supported");
     if (a.positional.size() != 1 || !a.has("output"))
         throw std::invalid_argument("convert: calib_results.txt and -o CAM.axc expected");
-    std::ifstream in(a.positional[0], std::ios::binary);
-    if (!in) throw std::runtime_error(a.positional[0] + ": cannot open");
+    const std::string& path = a.positional[0];
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
     std::stringstream ss;
     ss << in.rdbuf();
     const std::string text = ss.str();
+    const std::string kind = file_kind(path);
+    if (kind != "text") throw std::runtime_error(path + ": not an OCamCalib calib_results.txt: it is " + kind);
+    if (!starts_with_number(text))
+        throw std::runtime_error(path + ": not an OCamCalib calib_results.txt: it does not begin (after its # "
+                                        "comments) with the polynomial's length and coefficients");
     axc_params p;
-    check_axc(axc_params_from_ocamcalib(&p, text.data(), text.size()), a.positional[0]);
+    const int err = axc_params_from_ocamcalib(&p, text.data(), text.size());
+    if (err)
+        throw std::runtime_error(path + ": not a usable OCamCalib calibration (read as: ss length and coefficients, "
+                                        "invpol length and coefficients, centre row col, affine c d e, image height "
+                                        "width): " + axc_strerror(err));
     write_camera(p, a.get("output"));
     std::printf("convert: %s -> %s\n", a.positional[0].c_str(), a.get("output").c_str());
     return 0;

@@ -29,7 +29,7 @@ const char* const synth_help =
     "  --lens   fisheye185 (185 deg, 2448x2048, ~10 mm viewpoint shift; default),\n"
     "           fisheye185-central (same, no shift), fullframe16mm\n"
     "  --views  number of chart views (36)    --noise  pixel noise sigma (0.3)\n"
-    "  --seed   random seed (1)   --board COLSxROWS inner corners (14x10)   --square M (0.04)\n"
+    "  --seed   random seed, 0..2^64-1 (1)   --board COLSxROWS inner corners (14x10)   --square M (0.04)\n"
     "  --distance MIN:MAX  camera to board centre, metres (0.3:1)\n"
     "  --tilt DEG          largest board tilt away from the line of sight (60)\n"
     "  --render charuco|checkerboard  also render each view as\n"
@@ -44,19 +44,70 @@ const char* const synth_help =
     "                      instead of rendered: every STEP-th pixel, screen points with\n"
     "                      Gaussian noise SIGMA_MM (0.02 mm)\n";
 
+namespace {
+
+// --board COLSxROWS: whole numbers of inner corners.
+void set_board(const std::string& spec, SynthOptions& o)
+{
+    std::vector<double> v;
+    if (!split_numbers(spec, 'x', v) || v.size() != 2 || !whole_in(v[0], 2, 1000) || !whole_in(v[1], 2, 1000))
+        throw std::invalid_argument("--board expects COLSxROWS inner corners, each 2..1000, e.g. 14x10, got '" + spec +
+                                    "'");
+    o.board_cols = int(v[0]);
+    o.board_rows = int(v[1]);
+}
+
+// --distance MIN:MAX in metres.
+void set_distance(const std::string& spec, SynthOptions& o)
+{
+    std::vector<double> v;
+    if (!split_numbers(spec, ':', v) || v.size() != 2)
+        throw std::invalid_argument("--distance expects MIN:MAX in metres, e.g. 0.3:1, got '" + spec + "'");
+    o.min_distance_m = v[0];
+    o.max_distance_m = v[1];
+}
+
+// --patterns WxH[:WMxHM[:P]]: the screen in pixels, its size in metres, the narrowest stripes.
+void set_patterns(const std::string& spec, ScreenSpec& screen, unsigned& stripe)
+{
+    const std::vector<std::string> parts = split_fields(spec, ':');
+    std::vector<double> px, m, p;
+    const bool ok = parts.size() <= 3 && split_numbers(parts[0], 'x', px) && px.size() == 2 &&
+                    whole_in(px[0], 1, 65536) && whole_in(px[1], 1, 65536) &&
+                    (parts.size() < 2 || (split_numbers(parts[1], 'x', m) && m.size() == 2)) &&
+                    (parts.size() < 3 || (split_numbers(parts[2], 'x', p) && p.size() == 1 && whole_in(p[0], 1, 65536)));
+    if (!ok)
+        throw std::invalid_argument("--patterns expects WxH[:WMxHM[:P]] (W, H and P whole pixels), e.g. "
+                                    "1920x1080:0.52x0.2925:8, got '" + spec + "'");
+    screen.width_px = unsigned(px[0]);
+    screen.height_px = unsigned(px[1]);
+    if (parts.size() >= 2) screen.width_m = m[0], screen.height_m = m[1];
+    if (parts.size() >= 3) stripe = unsigned(p[0]);
+}
+
+// --dense STEP[:SIGMA_MM].
+void set_dense(const std::string& spec, double& step, double& sigma_mm)
+{
+    std::vector<double> v;
+    if (!split_numbers(spec, ':', v) || v.size() > 2 || !(v[0] >= 1) || (v.size() == 2 && !(v[1] >= 0)))
+        throw std::invalid_argument("--dense expects STEP[:SIGMA_MM], STEP >= 1 px and SIGMA_MM >= 0, e.g. 4:0.02, "
+                                    "got '" + spec + "'");
+    step = v[0];
+    if (v.size() == 2) sigma_mm = v[1];
+}
+
+}  // namespace
+
 int cmd_synth(const Args& a)
 {
     SynthOptions o;
     o.lens = a.get("lens", o.lens);
-    o.views = static_cast<int>(a.number("views", o.views));
+    o.views = integer(a, "views", o.views, 1, 100000);
     o.noise_px = a.number("noise", o.noise_px);
-    o.seed = static_cast<uint64_t>(a.number("seed", static_cast<double>(o.seed)));
+    o.seed = u64_option(a, "seed", o.seed);
     o.square_m = a.number("square", o.square_m);
-    if (a.has("board") && std::sscanf(a.get("board").c_str(), "%dx%d", &o.board_cols, &o.board_rows) != 2)
-        throw std::invalid_argument("--board expects COLSxROWS, e.g. 14x10");
-    if (a.has("distance") &&
-        std::sscanf(a.get("distance").c_str(), "%lf:%lf", &o.min_distance_m, &o.max_distance_m) != 2)
-        throw std::invalid_argument("--distance expects MIN:MAX in metres, e.g. 0.3:1");
+    if (a.has("board")) set_board(a.get("board"), o);
+    if (a.has("distance")) set_distance(a.get("distance"), o);
     o.max_tilt_deg = a.number("tilt", o.max_tilt_deg);
     if (!a.has("output")) throw std::invalid_argument("synth: -o DIR is required");
     if (o.views < 1 || o.noise_px < 0) throw std::invalid_argument("synth: --views >= 1 and --noise >= 0");
@@ -66,12 +117,15 @@ int cmd_synth(const Args& a)
     screen.width_m = (o.board_cols - 1) * o.square_m;
     screen.height_m = (o.board_rows - 1) * o.square_m;
     unsigned stripe = 2;
-    if (a.has("patterns") && std::sscanf(a.get("patterns").c_str(), "%ux%u:%lfx%lf:%u", &screen.width_px,
-                                         &screen.height_px, &screen.width_m, &screen.height_m, &stripe) < 2)
-        throw std::invalid_argument("--patterns expects WxH[:WMxHM[:P]], e.g. 1920x1080:0.52x0.2925:8");
+    if (a.has("patterns")) set_patterns(a.get("patterns"), screen, stripe);
     if (a.has("patterns") && !(screen.width_m > 0 && screen.height_m > 0))
         throw std::invalid_argument("--patterns: the screen size must be positive metres");
     if (a.has("patterns")) make_pattern_sequence(screen.width_px, screen.height_px, stripe);  // checks W, H, P now
+    double step = 0, sigma_mm = 0.02;  // --dense, read before anything is written
+    if (a.has("dense")) set_dense(a.get("dense"), step, sigma_mm);
+    const std::string kind = a.get("render");
+    if (a.has("render") && kind != "charuco" && kind != "checkerboard")
+        throw std::invalid_argument("--render: charuco or checkerboard");
     const SynthResult r = synthesize(o);
     write_observations(dir + "/observations.json", r.observations);
     write_truth(dir, r.truth);
@@ -80,9 +134,6 @@ int cmd_synth(const Args& a)
     std::printf("synth: %zu views, %zu corners, %zu test points -> %s\n", r.observations.views.size(),
                 corners, r.truth.test_points.size(), dir.c_str());
     if (a.has("dense")) {
-        double step = 0, sigma_mm = 0.02;
-        if (std::sscanf(a.get("dense").c_str(), "%lf:%lf", &step, &sigma_mm) < 1)
-            throw std::invalid_argument("--dense expects STEP[:SIGMA_MM], e.g. 4:0.02");
         const Observations dense = synthesize_dense(r, o, step, sigma_mm * 1e-3);
         char screen[160];
         std::snprintf(screen, sizeof screen, "{\"width_m\": %.10g, \"height_m\": %.10g, \"computed_step_px\": %.10g}",
@@ -94,9 +145,6 @@ int cmd_synth(const Args& a)
                     sigma_mm, dir.c_str());
     }
     if (a.has("render")) {
-        const std::string kind = a.get("render");
-        if (kind != "charuco" && kind != "checkerboard")
-            throw std::invalid_argument("--render: charuco or checkerboard");
         char spec[96];
         std::snprintf(spec, sizeof spec, "%s:%dx%d:%.10g", kind.c_str(), o.board_cols, o.board_rows, o.square_m);
         const BoardSpec board = parse_board(spec);

@@ -2,6 +2,10 @@
 #include "io/image_io.hpp"
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <sstream>
 #include <cstdio>
 #include <stdexcept>
 
@@ -9,14 +13,32 @@
 #include <opencv2/imgproc.hpp>
 
 #include "axcam_map.h"
+#include "core/library_log.hpp"
 #include "io/json_io.hpp"
 
 namespace axcam {
 
+// Why imread read nothing: the file's absence or errno, else what the codec
+// said (libpng, libjpeg write it to stderr themselves), else not an image.
+static std::string unreadable_reason(const std::string& path, const std::string& codec_said)
+{
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    if (!f) return std::strerror(errno);
+    std::fclose(f);
+    if (std::filesystem::is_directory(path)) return "a folder, not an image file";
+    std::string said;  // the codec's lines, OpenCV's own "[ WARN...]" ones left out
+    std::istringstream in(codec_said);
+    for (std::string line; std::getline(in, line);)
+        if (!line.empty() && line[0] != '[') said += (said.empty() ? "" : "; ") + line;
+    return said.empty() ? "not an image file (PNG, JPEG, BMP, TIFF, PGM, ...)" : "corrupt or truncated image (" + said + ")";
+}
+
 Image read_image(const std::string& path, bool grey)
 {
-    const cv::Mat m = cv::imread(path, grey ? cv::IMREAD_GRAYSCALE : cv::IMREAD_UNCHANGED);
-    if (m.empty()) throw std::runtime_error(path + ": cannot read the image (missing, or not an image file)");
+    cv::Mat m;
+    const std::string said = capture_stderr([&] { m = cv::imread(path, grey ? cv::IMREAD_GRAYSCALE : cv::IMREAD_UNCHANGED); });
+    library_message("image " + path, said);
+    if (m.empty()) throw std::runtime_error(path + ": cannot read the image: " + unreadable_reason(path, said));
     cv::Mat conv;
     Image out;
     if (m.depth() != CV_8U) {

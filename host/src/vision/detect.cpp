@@ -443,59 +443,105 @@ bool detect_view(const cv::Mat& grey_in, const BoardSpec& board, const DetectOpt
     return true;
 }
 
+namespace {
+
+std::string size_text(const cv::Size& s) { return std::to_string(s.width) + "x" + std::to_string(s.height); }
+
+// The session's image size: the one most readable images have (a session is
+// one camera; a stray image of another size must not decide it). Throws,
+// naming every image with its reason, when none could be read, and naming
+// the sizes when two or more are equally common (no camera to prefer).
+cv::Size session_size(const std::vector<cv::Size>& sizes, const std::vector<ImageStatus>& status)
+{
+    std::map<std::pair<int, int>, std::vector<size_t>> by_size;
+    for (size_t k = 0; k < sizes.size(); ++k)
+        if (!sizes[k].empty()) by_size[{sizes[k].width, sizes[k].height}].push_back(k);
+    if (by_size.empty()) {
+        std::string m = "none of the " + std::to_string(status.size()) + " image(s) could be read:";
+        for (const ImageStatus& st : status) m += "\n  " + st.reason.substr(st.reason.rfind("unreadable: ", 0) ? 0 : 12);
+        throw std::runtime_error(m);
+    }
+    size_t most = 0, tied = 0;
+    for (const auto& [size, images] : by_size) {
+        if (images.size() > most) most = images.size(), tied = 0;
+        if (images.size() == most) ++tied;
+    }
+    if (tied == 1)
+        for (const auto& [size, images] : by_size)
+            if (images.size() == most) return cv::Size(size.first, size.second);
+    std::string m = "the images have " + std::to_string(by_size.size()) +
+                    " sizes and none is the majority (a session is one camera, one size):";
+    for (const auto& [size, images] : by_size) {
+        m += "\n  " + size_text(cv::Size(size.first, size.second)) + ":";
+        for (size_t k : images) m += " " + status[k].image;
+    }
+    throw std::runtime_error(m);
+}
+
+// One image's detection into st; its corners when used.
+std::vector<Corner> detect_one(const cv::Mat& grey, const BoardSpec& board, const DetectOptions& o, ImageStatus& st)
+{
+    std::vector<Corner> corners;
+    std::string reason;
+    try {
+        st.used = detect_view(grey, board, o, corners, reason);
+    } catch (const cv::Exception& e) {
+        // OpenCV refusing one odd image (e.g. far too small) must not end the run
+        st.used = false;
+        corners.clear();
+        reason = std::string("detection failed: ") + e.what();
+    }
+    st.corners = int(corners.size());
+    st.reason = reason;
+    return corners;
+}
+
+}  // namespace
+
 Detection detect_images(const std::vector<std::string>& paths, const BoardSpec& board, const DetectOptions& o)
 {
     Detection d;
-    bool any_read = false;
-    std::map<std::string, int> names;
-    for (const std::string& path : paths) {
+    std::vector<cv::Size> sizes(paths.size());  // empty: unreadable
+    std::vector<std::vector<Corner>> found(paths.size());
+    for (size_t k = 0; k < paths.size(); ++k) {
         ImageStatus st;
-        st.image = path;
-        cv::Mat grey;
+        st.image = paths[k];
+        Image img;
         try {
-            Image img = read_image(path, true);
-            grey = cv::Mat(int(img.height), int(img.width), CV_8UC1, img.pixels.data()).clone();
+            img = read_image(paths[k], true);
         } catch (const std::exception& e) {
             st.reason = std::string("unreadable: ") + e.what();
         }
-        if (!grey.empty()) {
-            if (!any_read) {
-                any_read = true;
-                d.observations.image_width = grey.cols;
-                d.observations.image_height = grey.rows;
-            }
-            if (grey.cols != d.observations.image_width || grey.rows != d.observations.image_height) {
-                st.reason = "image is " + std::to_string(grey.cols) + "x" + std::to_string(grey.rows) +
-                            ", the first image " + std::to_string(d.observations.image_width) + "x" +
-                            std::to_string(d.observations.image_height);
-            } else {
-                std::vector<Corner> corners;
-                std::string reason;
-                try {
-                    st.used = detect_view(grey, board, o, corners, reason);
-                } catch (const cv::Exception& e) {
-                    // OpenCV refusing one odd image (e.g. far too small) must not end the run
-                    st.used = false;
-                    corners.clear();
-                    reason = std::string("detection failed: ") + e.what();
-                }
-                st.corners = int(corners.size());
-                st.reason = reason;
-                if (st.used) {
-                    std::string name = std::filesystem::path(path).stem().string();
-                    // two files with the same stem (other folders): keep names unique
-                    const int n = ++names[name];
-                    if (n > 1) name += "-" + std::to_string(n);
-                    d.observations.views.push_back({name, std::move(corners)});
-                }
-            }
+        if (!img.pixels.empty()) {
+            const cv::Mat grey(int(img.height), int(img.width), CV_8UC1, img.pixels.data());
+            sizes[k] = grey.size();
+            found[k] = detect_one(grey, board, o, st);
         }
-        if (o.verbosity > 0)
-            std::fprintf(stderr, "detect: %s: %s, %d corners%s%s\n", path.c_str(), st.used ? "used" : "rejected",
-                         st.corners, st.reason.empty() ? "" : ": ", st.reason.c_str());
         d.status.push_back(std::move(st));
     }
-    if (!any_read) throw std::runtime_error("detect: none of the " + std::to_string(paths.size()) + " image(s) could be read");
+    const cv::Size size = session_size(sizes, d.status);
+    const size_t same = size_t(std::count(sizes.begin(), sizes.end(), size));
+    d.observations.image_width = size.width;
+    d.observations.image_height = size.height;
+    std::map<std::string, int> names;
+    for (size_t k = 0; k < paths.size(); ++k) {
+        ImageStatus& st = d.status[k];
+        if (!sizes[k].empty() && sizes[k] != size) {
+            st.used = false;
+            st.reason = "image is " + size_text(sizes[k]) + ", the other " + std::to_string(same) + " image(s) " +
+                        size_text(size) + " (a session is one camera)";
+        }
+        if (st.used) {
+            std::string name = std::filesystem::path(paths[k]).stem().string();
+            // two files with the same stem (other folders): keep names unique
+            const int n = ++names[name];
+            if (n > 1) name += "-" + std::to_string(n);
+            d.observations.views.push_back({name, std::move(found[k])});
+        }
+        if (o.verbosity > 0)
+            std::fprintf(stderr, "detect: %s: %s, %d corners%s%s\n", paths[k].c_str(), st.used ? "used" : "rejected",
+                         st.corners, st.reason.empty() ? "" : ": ", st.reason.c_str());
+    }
     return d;
 }
 

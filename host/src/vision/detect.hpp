@@ -47,10 +47,12 @@ struct Detection {
     std::vector<ImageStatus> status;  // one per path, same order
 };
 
-// Searches every readable image of the first readable image's size. Any
-// failure of one image (unreadable, other size, board not found, found twice,
-// failed validation) is reported in its status and the run goes on. Throws
-// std::runtime_error only if no image could be read at all.
+// Searches every readable image; the session's size is the one most of them
+// have, and an image of another size is not used. Any failure of one image
+// (unreadable, other size, board not found, found twice, failed validation)
+// is reported in its status and the run goes on. Throws std::runtime_error
+// if no image could be read at all (each named with its reason) or if no
+// size is the majority (the sizes and their images named).
 Detection detect_images(const std::vector<std::string>& paths, const BoardSpec& board,
                         const DetectOptions& options = {});
 
