@@ -106,26 +106,6 @@ Args parse(int argc, char** argv, const Command& c)
     return a;
 }
 
-void size_option(const Args& a, const std::string& key, unsigned max, unsigned* w, unsigned* h)
-{
-    const std::string s = a.get(key);
-    const size_t x = s.find('x');
-    auto side = [&](const std::string& digits, unsigned long long* v) {
-        if (digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos) return false;
-        *v = std::strtoull(digits.c_str(), nullptr, 10);  // ULLONG_MAX if it overflows: too large
-        return true;
-    };
-    unsigned long long sw = 0, sh = 0;
-    if (x == std::string::npos || !side(s.substr(0, x), &sw) || !side(s.substr(x + 1), &sh))
-        throw std::invalid_argument("--" + key + " expects WxH, e.g. 1920x1080, got '" + s + "'");
-    if (!sw || !sh) throw std::invalid_argument("--" + key + " " + s + ": width and height must be at least 1");
-    if (sw > max || sh > max)
-        throw std::invalid_argument("--" + key + " " + s + " is too large: at most " + std::to_string(max) +
-                                    " px a side");
-    *w = unsigned(sw);
-    *h = unsigned(sh);
-}
-
 int integer(const Args& a, const std::string& key, int def, int lo, int hi)
 {
     double v = def;
@@ -194,6 +174,26 @@ std::string file_kind(const std::string& path)
     for (unsigned char c : head)
         if (c < 0x20 && c != '\t' && c != '\n' && c != '\r') return "binary data";
     return "text";
+}
+
+void size_option(const Args& a, const std::string& key, unsigned max, unsigned* w, unsigned* h)
+{
+    const std::string s = a.get(key);
+    const size_t x = s.find('x');
+    auto side = [&](const std::string& digits, unsigned long long* v) {
+        if (digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos) return false;
+        *v = std::strtoull(digits.c_str(), nullptr, 10);  // ULLONG_MAX if it overflows: too large
+        return true;
+    };
+    unsigned long long sw = 0, sh = 0;
+    if (x == std::string::npos || !side(s.substr(0, x), &sw) || !side(s.substr(x + 1), &sh))
+        throw std::invalid_argument("--" + key + " expects WxH, e.g. 1920x1080, got '" + s + "'");
+    if (!sw || !sh) throw std::invalid_argument("--" + key + " " + s + ": width and height must be at least 1");
+    if (sw > max || sh > max)
+        throw std::invalid_argument("--" + key + " " + s + " is too large: at most " + std::to_string(max) +
+                                    " px a side");
+    *w = unsigned(sw);
+    *h = unsigned(sh);
 }
 
 axc_params read_camera(const std::string& path)

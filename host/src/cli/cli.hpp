@@ -88,15 +88,15 @@ struct Command;
 // verbosity; an option given twice keeps its last value (as getopt's tools do).
 Args parse(int argc, char** argv, const Command& c);
 
-// --key WxH in pixels, each side 1..max; std::invalid_argument naming the
-// option otherwise (malformed, or too large with the limit).
-void size_option(const Args& a, const std::string& key, unsigned max, unsigned* w, unsigned* h);
-
 // What the file is, from its first bytes, for messages: "an Axcam parameter
 // file (.axc)", "an Axcam map file (.axm)", "a PNG image", "a JPEG image",
 // "JSON text", "text", "binary data", "an empty file", "a folder"; "" when
 // it cannot be opened.
 std::string file_kind(const std::string& path);
+
+// --key WxH in pixels, each side 1..max; std::invalid_argument naming the
+// option otherwise (malformed, or too large with the limit).
+void size_option(const Args& a, const std::string& key, unsigned max, unsigned* w, unsigned* h);
 
 // A parameter file that also passes axc_model_init; std::runtime_error naming it.
 axc_params read_camera(const std::string& path);
