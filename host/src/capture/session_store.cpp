@@ -11,6 +11,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "io/json_io.hpp"
+#include "io/json_reader.hpp"
 
 namespace axcam::capture {
 namespace fs = std::filesystem;
@@ -114,7 +115,7 @@ SessionStore::SessionStore(const std::string& dir, bool resume, const std::strin
     if (resume && exists) {
         nlohmann::json j;
         try {
-            j = nlohmann::json::parse(read_text_file(manifest.string()));
+            j = parse_json_file(manifest.string());  // strict: a duplicate key is refused
             if (j.value("board", "") != board)
                 throw std::runtime_error("the session's board is '" + j.value("board", "") + "', not '" + board + "'");
             const auto& cams = j.at("cameras");

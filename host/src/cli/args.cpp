@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/errors.hpp"
+#include "io/file_reader.hpp"
 #include "io/json_io.hpp"
 
 #include "cli/cli.hpp"
@@ -121,10 +122,19 @@ void size_option(const Args& a, const std::string& key, unsigned max, unsigned* 
     *h = unsigned(sh);
 }
 
+// The runtime reads at most AXC_FILE_MAX_SIZE + 1 bytes, from a device or
+// FIFO too; too many, or a header declaring more, is AXC_E_OVERSIZED.
 axc_params read_camera(const std::string& path)
 {
     axc_params p;
-    check_axc(axc_params_read_file(&p, path.c_str()), path);
+    const int err = axc_params_read_file(&p, path.c_str());
+    std::error_code ec;
+    if (err == AXC_E_OVERSIZED && std::filesystem::is_regular_file(path, ec) &&
+        std::filesystem::file_size(path, ec) <= AXC_FILE_MAX_SIZE)
+        throw std::runtime_error(path + ": its header declares more than the " + size_text(AXC_FILE_MAX_SIZE) +
+                                 " a camera file (.axc) may be");
+    if (err == AXC_E_OVERSIZED) throw_too_large(path, {AXC_FILE_MAX_SIZE, "a camera file (.axc)"});
+    check_axc(err, path);
     axc_model m;
     check_axc(axc_model_init(&m, &p), path);
     return p;

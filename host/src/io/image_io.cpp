@@ -9,14 +9,42 @@
 #include <opencv2/imgproc.hpp>
 
 #include "axcam_map.h"
+#include "io/file_reader.hpp"
 #include "io/json_io.hpp"
 
 namespace axcam {
 
+namespace {
+
+// 256 MiB: a camera's PNG or JPEG is a few MB, an uncompressed 16-bit
+// 100-megapixel grey image 200 MB; and what the cap lets through, from a
+// device or FIFO, is held in memory before it is decoded.
+constexpr ReadLimit kImageLimit = {uint64_t(256) << 20, "an image file"};
+
+// The file's bytes through the capped reader, then OpenCV's decoder: a FIFO
+// works (cv::imread opens a file twice), /dev/zero stops at the cap.
+cv::Mat decode_file(const std::string& path, int flags)
+{
+    const std::string bytes = read_file(path, kImageLimit);
+    cv::Mat m;
+    try {
+        const cv::Mat encoded(1, int(bytes.size()), CV_8U, const_cast<char*>(bytes.data()));
+        if (!bytes.empty()) m = cv::imdecode(encoded, flags);
+    } catch (const cv::Exception& e) {
+        // OpenCV's own limit on the image's size (OPENCV_IO_MAX_IMAGE_PIXELS and _WIDTH, _HEIGHT)
+        if (e.err.find("CV_IO_MAX_IMAGE") != std::string::npos)
+            throw std::runtime_error(path + ": the image is larger than OpenCV decodes (" + e.err + ")");
+        throw std::runtime_error(path + ": cannot decode the image: " + e.err);
+    }
+    if (m.empty()) throw std::runtime_error(path + ": not an image file OpenCV reads (PNG, JPEG, TIFF, BMP, PGM, ...)");
+    return m;
+}
+
+}  // namespace
+
 Image read_image(const std::string& path, bool grey)
 {
-    const cv::Mat m = cv::imread(path, grey ? cv::IMREAD_GRAYSCALE : cv::IMREAD_UNCHANGED);
-    if (m.empty()) throw std::runtime_error(path + ": cannot read the image (missing, or not an image file)");
+    const cv::Mat m = decode_file(path, grey ? cv::IMREAD_GRAYSCALE : cv::IMREAD_UNCHANGED);
     cv::Mat conv;
     Image out;
     if (m.depth() != CV_8U) {

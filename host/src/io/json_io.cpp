@@ -16,6 +16,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "io/file_reader.hpp"
+#include "io/json_reader.hpp"
+#include "io/observations_reader.hpp"
+
 namespace axcam {
 
 namespace fs = std::filesystem;
@@ -26,17 +30,19 @@ using ojson = nlohmann::ordered_json;  // keeps the documented field order
 
 namespace {
 
+// The caps (docs/promises.md, "Reading files"). A text file: as large as an
+// observations file, which dense.json is. The ground truth, read as a whole
+// document (some ten times its size in memory): axcam synth writes well
+// under 1 MiB of each.
+constexpr ReadLimit kTextLimit = {uint64_t(1) << 30, "a text file"};
+constexpr ReadLimit kTruthLimit = {uint64_t(64) << 20, "a truth file"};
+constexpr ReadLimit kTestPointsLimit = {uint64_t(64) << 20, "a test points file"};
+
 // Checked access to a parsed document; every error names file and field.
 class Doc {
 public:
-    explicit Doc(std::string file) : file_(std::move(file))
+    Doc(std::string file, const ReadLimit& limit) : file_(std::move(file)), root_(parse_json_file(file_, limit))
     {
-        const std::string text = read_text_file(file_);
-        try {
-            root_ = json::parse(text);
-        } catch (const json::exception& e) {
-            throw std::runtime_error(file_ + ": invalid JSON: " + e.what());
-        }
         if (!root_.is_object()) fail("", "expected a JSON object at the top level");
     }
     const json& root() const { return root_; }
@@ -110,56 +116,17 @@ private:
     json root_;
 };
 
-Corner read_corner(const Doc& d, const json& c, const std::string& where)
-{
-    if (!c.is_array() || c.size() != 4)
-        d.fail(where, std::string("expected [X, Y, u, v], got ") +
-                          (c.is_array() ? std::to_string(c.size()) + " elements" : c.type_name()));
-    Corner k;
-    k.X = d.number(c[0], Doc::at(where, size_t(0)));
-    k.Y = d.number(c[1], Doc::at(where, size_t(1)));
-    k.u = d.number(c[2], Doc::at(where, size_t(2)));
-    k.v = d.number(c[3], Doc::at(where, size_t(3)));
-    return k;
-}
-
 }  // namespace
 
-std::string read_text_file(const std::string& path)
-{
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
-    std::ostringstream s;
-    s << in.rdbuf();
-    if (in.bad()) throw std::runtime_error(path + ": read error");
-    return s.str();
-}
+std::string read_text_file(const std::string& path) { return read_file(path, kTextLimit); }
 
-Observations read_observations(const std::string& path)
-{
-    const Doc d(path);
-    const json& r = d.root();
-    Observations o;
-    o.image_width = d.positive_int(r, "", "image_width");
-    o.image_height = d.positive_int(r, "", "image_height");
-    const json& views = d.array(r, "", "views");
-    for (size_t i = 0; i < views.size(); ++i) {
-        const std::string w = Doc::at("views", i);
-        View v;
-        v.name = d.str(views[i], w, "name");
-        const json& corners = d.array(views[i], w, "corners");
-        for (size_t k = 0; k < corners.size(); ++k)
-            v.corners.push_back(read_corner(d, corners[k], Doc::at(Doc::at(w, "corners"), k)));
-        o.views.push_back(std::move(v));
-    }
-    return o;
-}
+Observations read_observations(const std::string& path) { return read_observations(path, kObservationsLimit); }
 
 Truth read_truth(const std::string& dir)
 {
     Truth t;
     {
-        const Doc d((fs::path(dir) / "truth.json").string());
+        const Doc d((fs::path(dir) / "truth.json").string(), kTruthLimit);
         const json& lens = d.field(d.root(), "", "lens");
         TruthLens& l = t.lens;
         l.name = d.str(lens, "lens", "name");
@@ -223,7 +190,7 @@ Truth read_truth(const std::string& dir)
             }
         }
     }
-    const Doc d((fs::path(dir) / "test_points.json").string());
+    const Doc d((fs::path(dir) / "test_points.json").string(), kTestPointsLimit);
     const json& points = d.array(d.root(), "", "points");
     for (size_t i = 0; i < points.size(); ++i) {
         const std::string w = Doc::at("points", i);

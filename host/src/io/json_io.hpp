@@ -16,6 +16,8 @@
 
 namespace axcam {
 
+// Streamed (observations_reader.hpp): at most 1 GiB, duplicate keys and
+// repeated corners refused.
 Observations read_observations(const std::string& path);
 void write_observations(const std::string& path, const Observations& observations);
 
@@ -37,7 +39,8 @@ void write_text_atomic(const std::string& path, const std::string& text);
 // {"R": [9 numbers, row-major], "t": [3 numbers]}, as report.json files carry a pose.
 nlohmann::json pose_json(const Pose& pose);
 
-// The whole file; std::runtime_error naming the file if it cannot be read.
+// The whole file; std::runtime_error naming the file if it cannot be read or
+// is larger than 1 GiB (file_reader.hpp: FIFOs and devices stop there too).
 std::string read_text_file(const std::string& path);
 
 }  // namespace axcam

@@ -10,6 +10,7 @@
 #include <opencv2/core.hpp>
 
 #include "axcam_map.h"
+#include "io/json_reader.hpp"
 
 namespace axcam {
 
@@ -347,7 +348,7 @@ PatternSequence parse_pattern_sequence(const std::string& text, const std::strin
     auto bad = [&](const std::string& what) { return std::runtime_error(where + ": " + what); };
     PatternSequence s;
     try {
-        const nlohmann::json j = nlohmann::json::parse(text);
+        const nlohmann::json j = parse_json_text(text, where);  // strict: a duplicate key is refused
         s.width_px = j.at("screen").at("width_px").get<uint32_t>();
         s.height_px = j.at("screen").at("height_px").get<uint32_t>();
         s.cell_px = j.at("cell_px").get<uint32_t>();
