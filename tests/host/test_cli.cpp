@@ -549,7 +549,7 @@ void test_detect_says_what_happened(void**)
     assert_true(contains(r, "none of the 3 image(s) could be read:"));
     assert_true(contains(r, (d + "/junk.png: cannot read the image: not an image file").c_str()));
     assert_true(contains(r, (d + "/cut.png: cannot read the image: corrupt or truncated image (libpng error").c_str()));
-    assert_true(contains(r, (d + "/missing.png: cannot read the image: No such file or directory").c_str()));
+    assert_true(contains(r, (d + "/missing.png: cannot open: No such file or directory").c_str()));
     assert_false(raw_library_line(r));
     r = run("detect " + images + " --board charuco:8x6:0.04 -o " + d + "/obs.json -v");
     assert_true(contains(r, ("axcam: image " + d + "/cut.png: libpng error").c_str()));

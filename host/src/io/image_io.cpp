@@ -14,31 +14,57 @@
 
 #include "axcam_map.h"
 #include "core/library_log.hpp"
+#include "io/file_reader.hpp"
 #include "io/json_io.hpp"
 
 namespace axcam {
 
-// Why imread read nothing: the file's absence or errno, else what the codec
-// said (libpng, libjpeg write it to stderr themselves), else not an image.
-static std::string unreadable_reason(const std::string& path, const std::string& codec_said)
+namespace {
+
+// 256 MiB: a camera's PNG or JPEG is a few MB, an uncompressed 16-bit
+// 100-megapixel grey image 200 MB; and what the cap lets through, from a
+// device or FIFO, is held in memory before it is decoded.
+constexpr ReadLimit kImageLimit = {uint64_t(256) << 20, "an image file"};
+
+// Why the decoder gave nothing: what the codec said (libpng, libjpeg write
+// it to stderr themselves), OpenCV's own "[ WARN...]" lines left out; else
+// not an image.
+std::string undecodable_reason(const std::string& codec_said)
 {
-    std::FILE* f = std::fopen(path.c_str(), "rb");
-    if (!f) return std::strerror(errno);
-    std::fclose(f);
-    if (std::filesystem::is_directory(path)) return "a folder, not an image file";
-    std::string said;  // the codec's lines, OpenCV's own "[ WARN...]" ones left out
+    std::string said;
     std::istringstream in(codec_said);
     for (std::string line; std::getline(in, line);)
         if (!line.empty() && line[0] != '[') said += (said.empty() ? "" : "; ") + line;
     return said.empty() ? "not an image file (PNG, JPEG, BMP, TIFF, PGM, ...)" : "corrupt or truncated image (" + said + ")";
 }
 
+// The file's bytes through the capped reader, then OpenCV's decoder with
+// the codec's stderr captured: a FIFO works (cv::imread opens a file twice),
+// /dev/zero stops at the cap.
+cv::Mat decode_file(const std::string& path, int flags)
+{
+    const std::string bytes = read_file(path, kImageLimit);
+    cv::Mat m;
+    std::string said;
+    try {
+        const cv::Mat encoded(1, int(bytes.size()), CV_8U, const_cast<char*>(bytes.data()));
+        if (!bytes.empty()) said = capture_stderr([&] { m = cv::imdecode(encoded, flags); });
+    } catch (const cv::Exception& e) {
+        // OpenCV's own limit on the image's size (OPENCV_IO_MAX_IMAGE_PIXELS and _WIDTH, _HEIGHT)
+        if (e.err.find("CV_IO_MAX_IMAGE") != std::string::npos)
+            throw std::runtime_error(path + ": the image is larger than OpenCV decodes (" + e.err + ")");
+        throw std::runtime_error(path + ": cannot decode the image: " + e.err);
+    }
+    library_message("image " + path, said);
+    if (m.empty()) throw std::runtime_error(path + ": cannot read the image: " + undecodable_reason(said));
+    return m;
+}
+
+}  // namespace
+
 Image read_image(const std::string& path, bool grey)
 {
-    cv::Mat m;
-    const std::string said = capture_stderr([&] { m = cv::imread(path, grey ? cv::IMREAD_GRAYSCALE : cv::IMREAD_UNCHANGED); });
-    library_message("image " + path, said);
-    if (m.empty()) throw std::runtime_error(path + ": cannot read the image: " + unreadable_reason(path, said));
+    const cv::Mat m = decode_file(path, grey ? cv::IMREAD_GRAYSCALE : cv::IMREAD_UNCHANGED);
     cv::Mat conv;
     Image out;
     if (m.depth() != CV_8U) {
