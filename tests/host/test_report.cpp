@@ -216,6 +216,41 @@ void test_bad_input(void**)
     assert_true(threw);
 }
 
+// A camera valid to 1.5 px poses no view: nothing measured, nothing written
+// (before: "0 residuals, RMS 0.0000 px" and every file). Valid to 500 px: the
+// views it cannot pose are flagged.
+void test_nothing_measured(void**)
+{
+    const Session& s = good_session();
+    axc_params tiny = s.result.params;
+    tiny.rho_max = 1.5;
+    ReportInput in;
+    in.camera = &tiny;
+    in.observations = &s.synth.observations;
+    const std::string d = fresh_dir("tiny");
+    std::string what;
+    try {
+        write_report(in, d);
+    } catch (const std::runtime_error& e) {
+        what = e.what();
+    }
+    std::printf("  %s\n", what.c_str());
+    assert_true(what.find("nothing could be measured: no view could be posed for the camera") == 0);
+    assert_true(what.find("valid radius (1.5 px") != std::string::npos);
+    assert_false(std::filesystem::exists(d));
+
+    axc_params half = s.result.params;
+    half.rho_max = 500;
+    in.camera = &half;
+    const ReportResult r = write_report(in, fresh_dir("half"));
+    assert_true(has_flag(r, "unposed_views"));
+    int unposed = 0;
+    for (const auto& v : r.json["views"]) unposed += !v["posed"].get<bool>();
+    assert_true(unposed > 0);
+    assert_true(r.summary.find("FLAG unposed_views: " + std::to_string(unposed) + " of 36 view(s)") != std::string::npos);
+    assert_false(has_flag(report(s.synth.observations, s.result, fresh_dir("good_refit"), true), "unposed_views"));
+}
+
 int teardown(void**)
 {
     std::filesystem::remove_all("/tmp/axcam_test_report_" + std::to_string(getpid()));
@@ -232,6 +267,7 @@ int main()
         cmocka_unit_test(test_central_coverage_flagged),
         cmocka_unit_test(test_outlier_view_flagged),
         cmocka_unit_test(test_bad_input),
+        cmocka_unit_test(test_nothing_measured),
     };
     const int rc = cmocka_run_group_tests(tests, nullptr, nullptr);
     if (std::getenv("AXCAM_KEEP_REPORT") == nullptr) teardown(nullptr);

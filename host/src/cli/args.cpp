@@ -137,7 +137,10 @@ void write_camera(const axc_params& p, const std::string& path)
 
 json stats_json(const ErrorStats& s)
 {
-    return {{"mean", s.mean}, {"max", s.max}, {"p90", s.p90}, {"count", s.count}, {"failed", s.failed}};
+    // over no sample the statistics are unknown: null, never 0
+    auto value = [&](double x) { return s.count ? json(x) : json(nullptr); };
+    return {{"mean", value(s.mean)}, {"max", value(s.max)}, {"p90", value(s.p90)}, {"count", s.count},
+            {"failed", s.failed}};
 }
 
 }  // namespace axcam::cli

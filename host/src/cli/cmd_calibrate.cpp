@@ -102,7 +102,8 @@ const char* const report_help =
     "  Pictures and numbers of a calibration (docs/report.md): residual vectors, residual\n"
     "  histogram, coverage of the image circle, f(rho) and incidence angle, viewpoint shift,\n"
     "  per-view RMS (PNG), report.json and summary.txt with the problems it sees.\n"
-    "  Each view's pose is re-fitted for the camera.\n";
+    "  Each view's pose is re-fitted for the camera; views it cannot pose are flagged, and\n"
+    "  if it poses none (or projects none of their corners) nothing is written, exit 1.\n";
 
 static void print_report(const ReportResult& r, const std::string& dir)
 {

@@ -1,5 +1,6 @@
 // cmd_session.cpp — axcam synth and axcam eval: simulated sessions with ground truth, and a calibration judged against it.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -11,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "core/format.hpp"
 #include "io/json_io.hpp"
 #include "sim/render_chart.hpp"
 #include "sim/render_screen.hpp"
@@ -118,9 +120,220 @@ int cmd_synth(const Args& a)
 const char* const eval_help =
     "usage: axcam eval CAM.axc --truth DIR [--report REPORT.json] [--json OUT.json]\n"
     "  Compares a calibration with the ground truth that `axcam synth` wrote to DIR:\n"
-    "  principal point, distortion curve, chart poses (from the calibration report),\n"
-    "  true corners at true poses, held-out points at 0.3, 0.5, 1, 3 m and infinity, and\n"
-    "  held-out views with their poses re-fitted (against the true lens doing the same).\n";
+    "  principal point, distortion curve, chart poses (from the calibration report that\n"
+    "  axcam calibrate --report wrote), true corners at true poses, held-out points at 0.3,\n"
+    "  0.5, 1, 3 m and infinity, and held-out views with their poses re-fitted (against the\n"
+    "  true lens doing the same). Each row counts what it measured; a statistic over\n"
+    "  nothing is n/a (null in OUT.json), and a camera that projects none of the truth's\n"
+    "  points exits 1 (docs/measurements.md).\n";
+
+// ---- --report REPORT.json: the calibration's poses ------------------------------
+
+[[noreturn]] static void report_error(const std::string& path, const std::string& what)
+{
+    throw std::runtime_error(path + ": " + what);
+}
+
+// The n finite numbers of obj[key]; where names obj in the file.
+template <size_t n>
+static std::array<double, n> report_numbers(const std::string& path, const json& obj, const char* key,
+                                            const std::string& where)
+{
+    const auto it = obj.find(key);
+    if (it == obj.end()) report_error(path, where + ": missing \"" + key + "\"");
+    if (!it->is_array() || it->size() != n)
+        report_error(path, where + "." + key + ": expected " + std::to_string(n) + " numbers");
+    std::array<double, n> out;
+    for (size_t i = 0; i < n; ++i) {
+        const json& x = (*it)[i];
+        if (!x.is_number() || !std::isfinite(x.get<double>()))
+            report_error(path, where + "." + key + "[" + std::to_string(i) + "]: expected a finite number");
+        out[i] = x.get<double>();
+    }
+    return out;
+}
+
+// The poses of the views the calibration used, by view name. The file must be
+// what axcam calibrate --report writes: "views", each with "name" and "used",
+// a used one with its "pose".
+static std::map<std::string, Pose> report_poses(const std::string& path)
+{
+    const std::string not_report = "not a calibration report (axcam calibrate --report writes one): ";
+    if (std::filesystem::is_directory(path)) report_error(path, "a folder, not a calibration report");
+    json r;
+    try {
+        r = json::parse(read_text_file(path));
+    } catch (const json::exception& e) {
+        report_error(path, std::string("invalid JSON: ") + e.what());
+    }
+    if (!r.is_object() || !r.contains("views") || !r["views"].is_array())
+        report_error(path, not_report + "no \"views\" list");
+    std::map<std::string, Pose> by_name;
+    for (size_t j = 0; j < r["views"].size(); ++j) {
+        const json& v = r["views"][j];
+        const std::string where = "views[" + std::to_string(j) + "]";
+        if (!v.is_object() || !v.contains("used") || !v["used"].is_boolean())
+            report_error(path, not_report + where + " has no \"used\" (true or false)");
+        if (!v.contains("name") || !v["name"].is_string()) report_error(path, not_report + where + " has no \"name\"");
+        if (!v["used"].get<bool>()) continue;
+        if (!v.contains("pose") || !v["pose"].is_object())
+            report_error(path, not_report + where + " is used but has no \"pose\"");
+        Pose pose;
+        pose.R = report_numbers<9>(path, v["pose"], "R", where + ".pose");
+        pose.t = report_numbers<3>(path, v["pose"], "t", where + ".pose");
+        if (!by_name.emplace(v["name"].get<std::string>(), pose).second)
+            report_error(path, where + ": a second used view named \"" + v["name"].get<std::string>() + "\"");
+    }
+    if (by_name.empty()) report_error(path, "the calibration used no view: no pose to compare");
+    return by_name;
+}
+
+// The report's poses in the truth's view order (a calibration from detected
+// images may have skipped some); used[j]: view j has one. None matching is
+// the report of another session.
+static void match_poses(const std::string& path, const std::map<std::string, Pose>& by_name, const Truth& truth,
+                        const std::string& dir, std::vector<Pose>& poses, std::vector<bool>& used)
+{
+    size_t matched = 0;
+    for (size_t j = 0; j < truth.poses.size(); ++j) {
+        const auto it = by_name.find(j < truth.view_names.size() ? truth.view_names[j] : "");
+        poses.push_back(it == by_name.end() ? Pose{} : it->second);
+        used.push_back(it != by_name.end());
+        matched += used.back();
+    }
+    if (!matched)
+        report_error(path, "none of its " + std::to_string(by_name.size()) + " posed views is a view of " + dir +
+                               " (the names differ): the report of another session?");
+}
+
+// ---- the table ---------------------------------------------------------------------
+
+// "5040 corners", or "4980 of 5040 corners projected" when some could not be measured.
+static std::string counted(const ErrorStats& s, const std::string& noun, const std::string& verb)
+{
+    if (!s.partial()) return std::to_string(s.count) + " " + noun;
+    return std::to_string(s.count) + " of " + std::to_string(s.given()) + " " + noun + " " + verb;
+}
+
+static void print_row(const std::string& label, const ErrorStats& s, const std::string& note)
+{
+    if (s.count)
+        std::printf("%-30s %10.3f %10.3f   (%s)\n", label.c_str(), s.mean, s.max, note.c_str());
+    else
+        std::printf("%-30s %10s %10s   (%s)\n", label.c_str(), "n/a", "n/a", note.c_str());
+}
+
+static std::string depth_label(const DepthStats& d)
+{
+    return "prediction at " + (d.depth == "inf" ? std::string("infinity") : d.depth + " m");
+}
+
+// "12 views, poses re-fitted, 1680 corners", or how many views could be posed.
+static std::string heldout_note(const ErrorStats& s, int posed, size_t views)
+{
+    const std::string corners = counted(s, "corners", "projected");
+    if (size_t(posed) == views) return std::to_string(views) + " views, poses re-fitted, " + corners;
+    return std::to_string(posed) + " of " + std::to_string(views) + " views re-posed, " + corners;
+}
+
+// The distortion curve's range; partial when the fitted field of view ends first.
+static bool curve_cut(const Evaluation& e) { return e.curve_to_deg < e.truth_field_deg - 0.05; }
+static std::string curve_note(const Evaluation& e)
+{
+    const std::string range = fmt("0-%.1f deg", e.curve_to_deg);
+    return counted(e.distortion_curve_px, "directions", "projected") + ", " + range +
+           (curve_cut(e) ? fmt(" of the true %.1f: the fitted field of view ends there", e.truth_field_deg) : "");
+}
+
+static void print_evaluation(const Evaluation& e, bool with_poses, size_t heldout_views)
+{
+    std::printf("%-30s %10s %10s\n", "", "avg", "max");
+    if (with_poses)
+        print_row("reprojection (px)", e.reprojection_px, counted(e.reprojection_px, "corners", "projected"));
+    std::printf("%-30s %10.3f\n", "principal point (px)", e.principal_point_px);
+    print_row("distortion curve (px)", e.distortion_curve_px, curve_note(e));
+    if (with_poses) {
+        print_row("chart rotation (deg)", e.rotation_deg, counted(e.rotation_deg, "views", "in the report"));
+        print_row("chart translation (mm)", e.translation_mm, counted(e.translation_mm, "views", "in the report"));
+    }
+    print_row("true corners, true poses (px)", e.true_pose_px, counted(e.true_pose_px, "corners", "projected"));
+    print_row("directions within 85 deg (px)", e.directions_85deg_px,
+              counted(e.directions_85deg_px, "directions", "projected"));
+    if (heldout_views) {
+        print_row("held-out views (px)", e.heldout_refit_px,
+                  heldout_note(e.heldout_refit_px, e.heldout_posed, heldout_views));
+        const bool ratio = e.heldout_refit_px.count && e.heldout_refit_truth_px.count;
+        print_row("  same, true lens (px)", e.heldout_refit_truth_px,
+                  counted(e.heldout_refit_truth_px, "corners", "projected") + ", ratio of means " +
+                      (ratio ? fmt("%.3f", e.heldout_refit_px.mean / e.heldout_refit_truth_px.mean) : "n/a"));
+    }
+    for (const auto& d : e.prediction)
+        print_row(depth_label(d), d.error_px, counted(d.error_px, "points", "projected"));
+}
+
+// ---- what was measured ----------------------------------------------------------
+
+static std::string field_of(const Evaluation& e)
+{
+    return "valid radius " + fmt("%.1f", e.rho_valid_px) + " px, " + fmt("%.1f", e.field_deg) + " deg off the axis";
+}
+
+// Why the run measured nothing: the truth offers nothing, or the camera projects none of it.
+static std::string nothing_measured(const Evaluation& e, bool with_poses, const std::string& dir)
+{
+    int given = 0, points = 0;
+    for (const ErrorStats* s : projection_stats(e, with_poses)) given += s->given();
+    if (!given) return "nothing could be measured: " + dir + " holds no corners, test points or held-out views";
+    for (const DepthStats& d : e.prediction) points += d.error_px.given();
+    return "nothing could be measured: the camera projects none of the " +
+           std::to_string(e.true_pose_px.given()) + " true corners, " + std::to_string(points) +
+           " held-out points or " + std::to_string(e.heldout_refit_px.given()) + " corners of held-out views (" +
+           field_of(e) + ")";
+}
+
+// The rows that measured only part of what they were given, or "" if none.
+static std::string partial_rows(const Evaluation& e, bool with_poses, size_t heldout_views)
+{
+    std::vector<std::pair<std::string, const ErrorStats*>> rows = {
+        {"true corners", &e.true_pose_px}, {"directions within 85 deg", &e.directions_85deg_px}};
+    if (with_poses) {
+        rows.push_back({"reprojection", &e.reprojection_px});
+        rows.push_back({"chart poses", &e.rotation_deg});
+    }
+    if (heldout_views) rows.push_back({"held-out views", &e.heldout_refit_px});
+    for (const DepthStats& d : e.prediction) rows.push_back({depth_label(d), &d.error_px});
+    std::string out = curve_cut(e) || e.distortion_curve_px.partial() ? "distortion curve" : "";
+    for (const auto& r : rows)
+        if (r.second->partial()) out += (out.empty() ? "" : ", ") + r.first;
+    return out;
+}
+
+static json evaluation_json(const Evaluation& e, bool with_poses, size_t heldout_views, const std::string& partial)
+{
+    json out = {{"principal_point_px", e.principal_point_px},
+                {"distortion_curve_px", stats_json(e.distortion_curve_px)},
+                {"true_pose_px", stats_json(e.true_pose_px)}};
+    out["distortion_curve_px"]["to_deg"] = e.curve_to_deg;
+    out["distortion_curve_px"]["true_field_deg"] = e.truth_field_deg;
+    if (with_poses) {
+        out["reprojection_px"] = stats_json(e.reprojection_px);
+        out["chart_rotation_deg"] = stats_json(e.rotation_deg);
+        out["chart_translation_mm"] = stats_json(e.translation_mm);
+    }
+    json pred = json::object();
+    for (const auto& d : e.prediction) pred[d.depth] = stats_json(d.error_px);
+    out["prediction_px"] = pred;
+    out["directions_85deg_px"] = stats_json(e.directions_85deg_px);
+    if (heldout_views) {
+        out["heldout_refit_px"] = stats_json(e.heldout_refit_px);
+        out["heldout_refit_px"]["views"] = heldout_views;
+        out["heldout_refit_px"]["views_posed"] = e.heldout_posed;
+        out["heldout_refit_truth_px"] = stats_json(e.heldout_refit_truth_px);
+        out["heldout_refit_truth_px"]["views_posed"] = e.heldout_truth_posed;
+    }
+    out["partial"] = partial.empty() ? json(nullptr) : json(partial);
+    return out;
+}
 
 int cmd_eval(const Args& a)
 {
@@ -132,71 +345,20 @@ int cmd_eval(const Args& a)
     const Observations obs = read_observations(dir + "/observations.json");
     std::vector<Pose> poses;
     std::vector<bool> used;
-    if (a.has("report")) {
-        // the calibration's poses, matched to the truth's views by name (a
-        // calibration from detected images may have skipped some)
-        std::ifstream in(a.get("report"));
-        if (!in) throw std::runtime_error(a.get("report") + ": cannot open");
-        const json r = json::parse(in);
-        std::map<std::string, Pose> by_name;
-        for (const auto& v : r.at("views")) {
-            if (!v.value("used", false)) continue;
-            Pose pose;
-            pose.R = v.at("pose").at("R").get<std::array<double, 9>>();
-            pose.t = v.at("pose").at("t").get<std::array<double, 3>>();
-            by_name[v.at("name").get<std::string>()] = pose;
-        }
-        for (size_t j = 0; j < truth.poses.size(); ++j) {
-            const std::string name = j < truth.view_names.size() ? truth.view_names[j] : "";
-            const auto it = by_name.find(name);
-            poses.push_back(it == by_name.end() ? Pose{} : it->second);
-            used.push_back(it != by_name.end());
-        }
-    }
+    if (a.has("report")) match_poses(a.get("report"), report_poses(a.get("report")), truth, dir, poses, used);
+    const bool with_poses = a.has("report");
+    const size_t heldout = truth.heldout_views.size();
     const Evaluation e = evaluate(p, truth, obs, poses, &used);
-    json out = {{"principal_point_px", e.principal_point_px},
-                {"distortion_curve_px", stats_json(e.distortion_curve_px)},
-                {"true_pose_px", stats_json(e.true_pose_px)}};
-    if (!poses.empty()) {
-        out["reprojection_px"] = stats_json(e.reprojection_px);
-        out["chart_rotation_deg"] = stats_json(e.rotation_deg);
-        out["chart_translation_mm"] = stats_json(e.translation_mm);
-    }
-    json pred = json::object();
-    for (const auto& d : e.prediction) pred[d.depth] = stats_json(d.error_px);
-    out["prediction_px"] = pred;
-    out["directions_85deg_px"] = stats_json(e.directions_85deg_px);
-    if (!truth.heldout_views.empty()) {
-        out["heldout_refit_px"] = stats_json(e.heldout_refit_px);
-        out["heldout_refit_truth_px"] = stats_json(e.heldout_refit_truth_px);
-    }
-    if (a.has("json")) write_text_atomic(a.get("json"), out.dump(2) + "\n");
-    std::printf("%-28s %10s %10s\n", "", "avg", "max");
-    if (!poses.empty())
-        std::printf("%-28s %10.3f %10.3f\n", "reprojection (px)", e.reprojection_px.mean, e.reprojection_px.max);
-    std::printf("%-28s %10.3f\n", "principal point (px)", e.principal_point_px);
-    std::printf("%-28s %10.3f %10.3f\n", "distortion curve (px)", e.distortion_curve_px.mean,
-                e.distortion_curve_px.max);
-    if (!poses.empty()) {
-        std::printf("%-28s %10.3f %10.3f\n", "chart rotation (deg)", e.rotation_deg.mean, e.rotation_deg.max);
-        std::printf("%-28s %10.3f %10.3f\n", "chart translation (mm)", e.translation_mm.mean,
-                    e.translation_mm.max);
-    }
-    std::printf("%-28s %10.3f %10.3f\n", "true corners, true poses (px)", e.true_pose_px.mean,
-                e.true_pose_px.max);
-    std::printf("%-28s %10.3f %10.3f\n", "directions within 85 deg (px)", e.directions_85deg_px.mean,
-                e.directions_85deg_px.max);
-    if (!truth.heldout_views.empty()) {
-        std::printf("%-28s %10.3f %10.3f   (%zu views, poses re-fitted)\n", "held-out views (px)",
-                    e.heldout_refit_px.mean, e.heldout_refit_px.max, truth.heldout_views.size());
-        std::printf("%-28s %10.3f %10.3f   (ratio of means %.3f)\n", "  same, true lens (px)",
-                    e.heldout_refit_truth_px.mean, e.heldout_refit_truth_px.max,
-                    e.heldout_refit_px.mean / e.heldout_refit_truth_px.mean);
-    }
-    for (const auto& d : e.prediction)
-        std::printf("prediction at %-14s %10.3f %10.3f   (%d points, %d not projected)\n",
-                    (d.depth == "inf" ? std::string("infinity") : d.depth + " m").c_str(), d.error_px.mean,
-                    d.error_px.max, d.error_px.count, d.error_px.failed);
+    print_evaluation(e, with_poses, heldout);
+    if (measured_nothing(e, with_poses)) throw std::runtime_error(nothing_measured(e, with_poses, dir));
+    const std::string partial = partial_rows(e, with_poses, heldout);
+    if (a.has("json"))
+        write_text_atomic(a.get("json"), evaluation_json(e, with_poses, heldout, partial).dump(2) + "\n");
+    if (!partial.empty())
+        std::fprintf(stderr,
+                     "eval: warning: partial measurement: not every point or view could be measured for: %s "
+                     "(the camera's %s); the counts are in parentheses\n",
+                     partial.c_str(), field_of(e).c_str());
     return 0;
 }
 

@@ -38,15 +38,19 @@ axc_model load_model(const axc_params& p)
     return m;
 }
 
-// Fitted minus true image radius along the incidence angle, from the axis to
-// the smaller of the two fields of view (azimuth 0; both are radially symmetric
-// up to the sensor transform, whose effect shows in the principal point).
-ErrorStats curve_error(const axc_model& m, const TruthLens& lens)
+// The fitted model's largest incidence angle (at its valid radius), radians.
+double field_of_view(const axc_model& m)
 {
     float sin_max, cos_max;
     axc_field_of_view(&m, &sin_max, &cos_max);
-    const double fit_max = std::atan2(sin_max, cos_max);
-    const double theta_max = std::min(fit_max, lens.theta_rad.back());
+    return std::atan2(sin_max, cos_max);
+}
+
+// Fitted minus true image radius along the incidence angle, from the axis to
+// theta_max (azimuth 0; both are radially symmetric up to the sensor
+// transform, whose effect shows in the principal point).
+ErrorStats curve_error(const axc_model& m, const TruthLens& lens, double theta_max)
+{
     std::vector<double> err;
     int failed = 0;
     for (int i = 0; i <= 400; ++i) {
@@ -77,17 +81,20 @@ double rotation_angle_deg(const Pose& a, const Pose& b)
 }
 
 // Per held-out view: pose fitted to the noisy corners (from the true pose),
-// then the distance of each predicted corner from its exact pixel.
-ErrorStats heldout_error(const Projector& project, const Truth& truth)
+// then the distance of each predicted corner from its exact pixel. posed:
+// the views whose pose could be fitted.
+ErrorStats heldout_error(const Projector& project, const Truth& truth, int& posed)
 {
     std::vector<double> err;
     int failed = 0;
+    posed = 0;
     for (const HeldOutView& h : truth.heldout_views) {
         Pose pose;
         if (!fit_pose(h.observed, project, h.pose, pose)) {
             failed += int(h.exact.size());
             continue;
         }
+        ++posed;
         for (const Corner& c : h.exact) {
             double P[3], uv[2];
             pose.chart_to_camera(c.X, c.Y, P);
@@ -104,7 +111,7 @@ void pose_errors(const axc_model& m, const Truth& truth, const Observations& obs
                  const std::vector<Pose>& fitted_poses, const std::vector<bool>* fitted_used, Evaluation& e)
 {
     std::vector<double> rot, trans, pose_px, reproj;
-    int pose_failed = 0, reproj_failed = 0;
+    int pose_failed = 0, reproj_failed = 0, unposed = 0;
     for (size_t j = 0; j < truth.poses.size() && j < observations.views.size(); ++j) {
         const bool has_pose = j < fitted_poses.size() && (!fitted_used || (j < fitted_used->size() && (*fitted_used)[j]));
         if (has_pose) {
@@ -112,6 +119,8 @@ void pose_errors(const axc_model& m, const Truth& truth, const Observations& obs
             double dt = 0;
             for (int i = 0; i < 3; ++i) dt += std::pow(fitted_poses[j].t[i] - truth.poses[j].t[i], 2);
             trans.push_back(1000 * std::sqrt(dt));
+        } else {
+            ++unposed;
         }
         for (const Corner& c : observations.views[j].corners) {
             double P[3], uv_true[2];
@@ -134,8 +143,8 @@ void pose_errors(const axc_model& m, const Truth& truth, const Observations& obs
     }
     if (!fitted_poses.empty()) {
         e.reprojection_px = error_stats(reproj, reproj_failed);
-        e.rotation_deg = error_stats(rot);
-        e.translation_mm = error_stats(trans);
+        e.rotation_deg = error_stats(rot, unposed);
+        e.translation_mm = error_stats(trans, unposed);
     }
     e.true_pose_px = error_stats(pose_px, pose_failed);
 }
@@ -184,21 +193,43 @@ std::vector<DepthStats> prediction_errors(const axc_model& m, const Truth& truth
 
 }  // namespace
 
+std::vector<const ErrorStats*> projection_stats(const Evaluation& e, bool with_poses)
+{
+    std::vector<const ErrorStats*> out = {&e.true_pose_px, &e.directions_85deg_px, &e.heldout_refit_px};
+    if (with_poses) out.push_back(&e.reprojection_px);
+    for (const DepthStats& d : e.prediction) out.push_back(&d.error_px);
+    return out;
+}
+
+bool measured_nothing(const Evaluation& e, bool with_poses)
+{
+    for (const ErrorStats* s : projection_stats(e, with_poses))
+        if (s->count) return false;
+    return true;
+}
+
 Evaluation evaluate(const axc_params& fitted, const Truth& truth, const Observations& observations,
                     const std::vector<Pose>& fitted_poses, const std::vector<bool>* fitted_used)
 {
     const axc_model m = load_model(fitted);
     Evaluation e;
+    const double field = field_of_view(m);
+    e.rho_valid_px = m.rho_valid;
+    e.field_deg = field * 180 / M_PI;
+    e.truth_field_deg = truth.lens.theta_rad.back() * 180 / M_PI;
     e.principal_point_px = std::hypot(fitted.centre[0] - truth.lens.cx, fitted.centre[1] - truth.lens.cy);
-    e.distortion_curve_px = curve_error(m, truth.lens);
+    const double curve_to = std::min(field, truth.lens.theta_rad.back());
+    e.curve_to_deg = curve_to * 180 / M_PI;
+    e.distortion_curve_px = curve_error(m, truth.lens, curve_to);
     pose_errors(m, truth, observations, fitted_poses, fitted_used, e);
     e.directions_85deg_px = directions_85deg_error(m, truth);
     e.heldout_refit_px = heldout_error(
         [im = intrinsics_from_params(fitted)](const double P[3], double uv[2]) { return project_point(im, P, uv); },
-        truth);
+        truth, e.heldout_posed);
     const TruthModel true_model(truth.lens);
     e.heldout_refit_truth_px = heldout_error(
-        [&true_model](const double P[3], double uv[2]) { return true_model.project(P, false, uv); }, truth);
+        [&true_model](const double P[3], double uv[2]) { return true_model.project(P, false, uv); }, truth,
+        e.heldout_truth_posed);
     e.prediction = prediction_errors(m, truth);
     return e;
 }

@@ -2,6 +2,7 @@
 #include "report/report.hpp"
 
 #include <filesystem>
+#include <stdexcept>
 
 #include "io/json_io.hpp"
 #include "report/report_data.hpp"
@@ -13,6 +14,8 @@ namespace axcam {
 ReportResult write_report(const ReportInput& in, const std::string& dir)
 {
     const ReportData d = report_data(in);
+    const std::string nothing = nothing_measured(d);
+    if (!nothing.empty()) throw std::runtime_error("nothing could be measured: " + nothing);  // and nothing written
     std::filesystem::create_directories(dir);
     ReportResult out;
     auto file = [&](const std::string& name) {

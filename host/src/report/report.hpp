@@ -61,8 +61,9 @@ struct ReportResult {
 // coverage.png, distortion.png, viewpoint_shift.png, views.png, report.json,
 // summary.txt. Throws std::invalid_argument for missing inputs, a pose count
 // that does not match the views, or a camera whose radial functions are
-// tables, and std::runtime_error if the camera is invalid or a file cannot be
-// written.
+// tables, and std::runtime_error if the camera is invalid, a file cannot be
+// written, or nothing could be measured (no residual: nothing_measured() in
+// report_data.hpp says why; no file is written then).
 ReportResult write_report(const ReportInput& input, const std::string& dir);
 
 // {"0.3": {"rms_px", "max_px", "points"}, "1": ..., "inf": ...}: the calibration's

@@ -374,6 +374,23 @@ void residual_flags(ReportData& d)
                            double(d.unprojected) / d.total_corners, th.unprojected_max_fraction});
 }
 
+// Re-fitted poses: the views no pose could be fitted to, for the camera.
+void pose_flags(ReportData& d)
+{
+    if (!d.refit) return;  // given poses: the calibration chose its views (its warnings say why)
+    std::vector<std::string> unposed;
+    for (size_t j = 0; j < d.views.size(); ++j) {
+        const std::string& name = d.observations->views[j].name;
+        if (!d.views[j].posed) unposed.push_back(name.empty() ? std::to_string(j) : name);
+    }
+    if (!unposed.empty())
+        d.flags.push_back({"unposed_views",
+                           std::to_string(unposed.size()) + " of " + std::to_string(d.views.size()) +
+                               " view(s) could not be posed for the camera, left out of the residuals: " +
+                               joined(unposed),
+                           double(unposed.size()), 0});
+}
+
 void model_flags(ReportData& d)
 {
     const ReportThresholds& th = d.thresholds;
@@ -408,8 +425,30 @@ ReportData report_data(const ReportInput& in)
     parameter_rows(d);
     coverage_flags(d);
     residual_flags(d);
+    pose_flags(d);
     model_flags(d);
     return d;
+}
+
+std::string nothing_measured(const ReportData& d)
+{
+    if (!d.residuals.empty()) return "";
+    const std::string valid = "valid radius (" + fmt("%.1f", d.rho_valid) + " px, " +
+                              fmt("%.1f", d.theta_valid * kDegPerRad) + " deg off the axis)";
+    if (!d.total_corners) return "the observations hold no corner";
+    int posed = 0, corners = 0, inside = 0;
+    for (size_t j = 0; j < d.views.size(); ++j)
+        if (d.views[j].posed) {
+            ++posed;
+            corners += int(d.observations->views[j].corners.size());
+        }
+    for (const CornerPlace& pl : d.places) inside += pl.rho <= d.rho_valid;  // NaN: not inside
+    if (!posed && d.refit)
+        return "no view could be posed for the camera: " + std::to_string(inside) + " of " +
+               std::to_string(d.total_corners) + " corners lie inside its " + valid;
+    if (!posed) return "none of the " + std::to_string(d.views.size()) + " views has a pose";
+    return "the camera projects none of the " + std::to_string(corners) + " corners of the " + std::to_string(posed) +
+           " posed view(s) (its " + valid + ")";
 }
 
 }  // namespace axcam

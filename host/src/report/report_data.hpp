@@ -124,4 +124,10 @@ struct ReportData {
 // radial functions, and std::runtime_error if the camera is invalid.
 ReportData report_data(const ReportInput& input);
 
+// Why the data give no residual at all, "" if they give some: no corner, no
+// view that could be posed (re-fitted poses: how many corners lie inside the
+// valid radius), or a camera that projects none of the posed views' corners.
+// Every statistic of such a report would be over nothing.
+std::string nothing_measured(const ReportData& d);
+
 }  // namespace axcam

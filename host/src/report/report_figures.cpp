@@ -54,9 +54,9 @@ void coverage_notes(const ReportData& d, plot::ImagePlot& fig)
     fig.note("ring      corners   area covered");
     for (const CoverageRing& r : d.coverage.rings) {
         char buf[96];
-        std::snprintf(buf, sizeof buf, "%3d-%3.0f deg %6d   %5.1f %%", int(r.from_deg), r.to_deg, r.corners,
-                      r.cells ? 100.0 * r.covered / r.cells : 0.0);
-        fig.note(buf);
+        std::snprintf(buf, sizeof buf, "%3d-%3.0f deg %6d   ", int(r.from_deg), r.to_deg, r.corners);
+        // a ring wholly outside the image has no area to cover: n/a, not 0 %
+        fig.note(buf + (r.cells ? fmt("%5.1f %%", 100.0 * r.covered / r.cells) : std::string("  n/a")));
     }
 }
 
