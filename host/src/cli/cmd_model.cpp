@@ -17,6 +17,7 @@
 
 
 #include "cli/cli.hpp"
+#include "io/file_reader.hpp"
 #include "core/errors.hpp"
 
 namespace axcam::cli {
@@ -170,11 +171,8 @@ int cmd_convert(const Args& a)
     if (a.positional.size() != 1 || !a.has("output"))
         throw std::invalid_argument("convert: calib_results.txt and -o CAM.axc expected");
     const std::string& path = a.positional[0];
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
-    std::stringstream ss;
-    ss << in.rdbuf();
-    const std::string text = ss.str();
+    // 1 MiB: calib_results.txt is a few hundred bytes; /dev/zero stops there.
+    const std::string text = read_file(path, {1 << 20, "an OCamCalib calib_results.txt"});
     const std::string kind = file_kind(path);
     if (kind != "text") throw std::runtime_error(path + ": not an OCamCalib calib_results.txt: it is " + kind);
     if (!starts_with_number(text))

@@ -14,6 +14,7 @@
 
 #include "core/format.hpp"
 #include "io/json_io.hpp"
+#include "io/json_reader.hpp"
 #include "sim/render_chart.hpp"
 #include "sim/render_screen.hpp"
 #include "sim/synth.hpp"
@@ -208,12 +209,7 @@ static std::map<std::string, Pose> report_poses(const std::string& path)
 {
     const std::string not_report = "not a calibration report (axcam calibrate --report writes one): ";
     if (std::filesystem::is_directory(path)) report_error(path, "a folder, not a calibration report");
-    json r;
-    try {
-        r = json::parse(read_text_file(path));
-    } catch (const json::exception& e) {
-        report_error(path, std::string("invalid JSON: ") + e.what());
-    }
+    const json r = parse_json_file(path);  // names the file in its errors; duplicate keys refused
     if (!r.is_object() || !r.contains("views") || !r["views"].is_array())
         report_error(path, not_report + "no \"views\" list");
     std::map<std::string, Pose> by_name;
