@@ -13,6 +13,7 @@
 
 #include "calib/calibrate.hpp"
 #include "calib/compare.hpp"
+#include "calib/result_gate.hpp"
 #include "io/json_io.hpp"
 #include "report/report.hpp"
 #include "vision/board.hpp"
@@ -27,10 +28,15 @@ const char* const calibrate_help =
     "         [--dist-order K] [--shift-order M] [--sensor affine|homography]\n"
     "         [--cost reprojection|spatial] [--loss none|huber:S|cauchy:S] [--outliers PX]\n"
     "         [--method tezaur|hb|rcc] [--centre image|search|U,V] [--linear-only]\n"
-    "         -o CAM.axc [--report REPORT.json] [--report-dir DIR] [--compare [--folds N]]\n"
+    "         -o CAM.axc [--report REPORT.json] [--report-dir DIR] [--compare [--folds N]] [--force]\n"
     "  Linear initialisation (Tezaur et al. 4.1) and Levenberg-Marquardt (Ceres). Prints the\n"
     "  RMS and the projection uncertainty: the pixel error (1 sigma) that the corners' noise\n"
     "  leaves in projecting points at 0.3 m, 1 m and infinity (docs/calibration.md)\n"
+    "  A failed calibration is not written (exit 1, the reasons printed): an RMS far above the\n"
+    "  corners' noise level (estimated from the corners alone), a principal point outside the\n"
+    "  image, a distortion function that turns back inside the data, or a valid radius smaller\n"
+    "  than the data's extent (docs/calibration.md, \"The result gate\")\n"
+    "  --force       write it anyway: the reasons become warnings (and the report's \"warnings\")\n"
     "  --method      the linear start: tezaur (default), hb (Tardif et al.'s homography-based\n"
     "                calibration, docs/hb-calibration.md) or rcc (their right-cone constraint,\n"
     "                central, dense input only, docs/rcc-calibration.md); dense correspondences\n"
@@ -141,6 +147,31 @@ static std::vector<std::string> images_in(const std::string& dir)
     return out;
 }
 
+// The result gate (calib/result_gate.hpp), between the fit and any file: a
+// calibration that fails it is an error (the fit's warnings and each reason
+// printed first), unless --force: then its reasons are added to r's warnings
+// and returned.
+static std::vector<std::string> gate(const Args& a, const Observations& obs, const CalibrationOptions& o,
+                                     CalibrationResult& r)
+{
+    const GateVerdict v =
+        judge_calibration(r.params, used_observations(obs, r, o.outlier_px), r.rms_px, gate_limits(o));
+    if (v.noise.estimated())
+        std::printf("calibrate: corners' noise level %.3f px (from the corners alone, %zu local fits), "
+                    "RMS %.1f times it\n", v.noise.sigma_px, v.noise.fits, r.rms_px / v.noise.sigma_px);
+    std::fflush(stdout);
+    for (const auto& n : v.notes) std::fprintf(stderr, "calibrate: note: %s\n", n.c_str());
+    if (v.passed()) return {};
+    if (a.has("force")) {
+        r.warnings.insert(r.warnings.end(), v.reasons.begin(), v.reasons.end());
+        return v.reasons;
+    }
+    for (const auto& w : r.warnings) std::fprintf(stderr, "calibrate: warning: %s\n", w.c_str());
+    for (const auto& why : v.reasons) std::fprintf(stderr, "calibrate: failed: %s\n", why.c_str());
+    throw std::runtime_error("the calibration failed the result gate and is not written (docs/calibration.md); "
+                             "use --force to write it anyway");
+}
+
 static int cmd_compare(const Args& a, const Observations& obs, SensorKind sensor)
 {
     const int folds = static_cast<int>(a.number("folds", 5));
@@ -179,7 +210,9 @@ static int cmd_compare(const Args& a, const Observations& obs, SensorKind sensor
     if (best < 0) throw std::runtime_error("compare: no model could be fitted");
     std::printf("lowest held-out error: %s\n", results[best].label.c_str());
     if (a.has("output")) {
-        const CalibrationResult r = calibrate(obs, rows[best].options);
+        CalibrationResult r = calibrate(obs, rows[best].options);
+        for (const auto& w : gate(a, obs, rows[best].options, r))
+            std::fprintf(stderr, "calibrate: warning: %s\n", w.c_str());
         write_camera(r.params, a.get("output"));
         std::printf("calibrate: %s -> %s\n", results[best].label.c_str(), a.get("output").c_str());
     }
@@ -285,7 +318,8 @@ int cmd_calibrate(const Args& a)
     if (a.has("compare")) return cmd_compare(a, obs, kind_option(a, "sensor", SensorKind::homography));
     if (!a.has("output")) throw std::invalid_argument("calibrate: -o CAM.axc is required");
     const CalibrationOptions o = calibration_options(a);
-    const CalibrationResult r = calibrate(obs, o);
+    CalibrationResult r = calibrate(obs, o);
+    gate(a, obs, o, r);
     write_camera(r.params, a.get("output"));
     for (const auto& w : r.warnings) std::fprintf(stderr, "calibrate: warning: %s\n", w.c_str());
     std::printf("calibrate: %s, RMS %.4f px, %d iterations, %.2f s -> %s\n", to_string(o.model), r.rms_px,
@@ -306,7 +340,7 @@ int cmd_calibrate(const Args& a)
 }
 
 const Command detect_command = {"detect", detect_help, cmd_detect, {}, {"board", "output", "status"}};
-const Command calibrate_command = {"calibrate", calibrate_help, cmd_calibrate, {"compare", "linear-only"},
+const Command calibrate_command = {"calibrate", calibrate_help, cmd_calibrate, {"compare", "force", "linear-only"},
                                    {"board", "centre", "cost", "dist-order", "folds", "images", "loss", "method",
                                     "model", "observations", "outliers", "output", "reference", "report",
                                     "report-dir", "sensor", "shift-order"}};

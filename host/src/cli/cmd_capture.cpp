@@ -48,6 +48,8 @@ const char* const capture_help =
     "  --image-circle R   image-circle radius for the coverage bars, px (min(W, H) / 2)\n"
     "  --no-detect        keep every frame set (no chart search)\n"
     "  --calibrate MODEL  when done, calibrate each camera: DIR/camK.axc (ocam, central, noncentral)\n"
+    "  --force            with --calibrate: write a calibration that fails the result gate\n"
+    "                     (as axcam calibrate --force)\n"
     "Exit status: 0 done, 1 stopped by an error (frames saved before are kept), 130 Ctrl-C.\n";
 
 namespace {
@@ -151,6 +153,7 @@ int cmd_capture(const Args& a)
         c.options["model"] = to_string(model);
         c.options["output"] = o.dir + "/cam" + std::to_string(k) + ".axc";
         c.options["report"] = o.dir + "/cam" + std::to_string(k) + ".report.json";
+        if (a.has("force")) c.options["force"] = "";
         std::printf("== calibrating camera %zu\n", k);
         try {
             if (cmd_calibrate(c) != 0) status = 1;
@@ -163,7 +166,7 @@ int cmd_capture(const Args& a)
 }
 
 const Command capture_command = {
-    "capture", capture_help, cmd_capture, {"list", "resume", "keep-autofocus", "stop-when-enough", "no-detect"},
+    "capture", capture_help, cmd_capture, {"list", "resume", "keep-autofocus", "stop-when-enough", "no-detect", "force"},
     {"board", "button", "calibrate", "device", "exposure", "focus", "format", "fps", "gain", "image-circle",
      "max-attempts", "max-blur", "max-sets", "min-move", "output", "size", "strobe", "sync-ms", "timeout-ms", "trigger",
      "trigger-rate", "trigger-width"}};
