@@ -295,12 +295,52 @@ AXC_API uint32_t axc_crc32(uint32_t crc, const void *data, size_t size);
 #ifndef AXC_NO_STDIO
 /* Reads a parameter file from disk. */
 AXC_API int axc_params_read_file(axc_params *params, const char *path);
-/* Writes the file: a regular or new file atomically (temporary file in the
-   same folder, fsync, rename; missing folders created; a replaced file keeps
-   its mode, a new one gets 0666 & ~umask); a symbolic link is followed and
-   its target replaced; a device or FIFO is written in place; a folder is
-   refused. AXC_E_IO on failure, with errno set to the cause (strerror). */
+/* Writes the encoded parameters as axc_write_file() writes a file. */
 AXC_API int axc_params_write_file(const axc_params *params, const char *path);
+
+/* Writes size bytes to path, the one way every Axcam file is written
+   (docs/promises.md, "Writing files"), decided by what is at path:
+   - a regular file, or nothing yet: replaced atomically. A temporary file
+     in the same folder (missing folders created) is written, fsync'ed and
+     renamed over path, then the folder fsync'ed: a reader sees the old file
+     or the new one, never a part. A replaced file keeps its mode, a new one
+     gets 0666 & ~umask;
+   - a symbolic link: followed (chains too; a relative target is relative to
+     the link's folder) and the file it names replaced; the link stays;
+   - a device, FIFO or socket: written in place (no temporary, no rename);
+   - a folder: refused (EISDIR).
+   AXC_OK, or AXC_E_IO with errno set to the cause (strerror): a file at
+   path is then as it was (a device may have taken part of the bytes) and no
+   temporary is left. It is axc_stage_file() then axc_commit_file(). */
+AXC_API int axc_write_file(const char *path, const void *data, size_t size);
+
+/* Several files that must land together or not at all (docs/promises.md,
+   "All outputs or none") are written in two phases: stage every one, and
+   only when all are staged commit them; if one cannot be staged, discard
+   the others. Nothing at a path changes before its commit. */
+typedef struct axc_staged_file axc_staged_file;
+/* Phase 1. A regular file or nothing yet: the temporary is written and
+   fsync'ed (missing folders created), so every step that can fail is
+   done; a device or FIFO: nothing is written yet, the bytes are kept; a
+   folder: refused. AXC_OK with *staged set, to be passed to exactly one of
+   axc_commit_file() and axc_discard_file(); or AXC_E_IO with errno set,
+   *staged NULL and nothing left on disk (AXC_E_ARGUMENT: a NULL pointer). */
+AXC_API int axc_stage_file(axc_staged_file **staged, const char *path,
+                           const void *data, size_t size);
+/* Phase 2: renames the temporary over its file (and fsyncs the folder), or
+   writes the device or FIFO in place. Frees staged whatever the outcome; on
+   failure (AXC_E_IO, errno set) the temporary is removed. Commit the files
+   with no temporary first: their write can still fail (a full device, a
+   FIFO's reader gone), a rename within one folder hardly. */
+AXC_API int axc_commit_file(axc_staged_file *staged);
+/* Removes the temporary and the folders made for it (while empty) and frees
+   staged; NULL is ignored. Discard in the reverse order of staging, so that
+   a folder made for several files goes with the last of them. */
+AXC_API void axc_discard_file(axc_staged_file *staged);
+/* The temporary's name until commit or discard; NULL for a device or FIFO
+   (nothing on disk). E.g. for a signal handler that removes temporaries
+   when the process is stopped (unlink is async-signal-safe). */
+AXC_API const char *axc_staged_temp_path(const axc_staged_file *staged);
 /* Parses OCamCalib's calib_results.txt text (DIRECT polynomial, centre
    row/column, affine c d e, height width) into exact parameters; rho_max is
    the distance from the centre to the farthest image corner. */

@@ -63,14 +63,4 @@ int axc__view_project(const axc_model *model, const struct axc_view *view,
 int axc__view_source(const axc_model *model, const struct axc_view *view, float x,
                      float y, float source_pixel[2]);
 
-#ifndef AXC_NO_STDIO
-/* Hosted: writes size bytes to path as docs/promises.md "Writing files"
-   says: a regular file (or a new one, missing folders created) atomically
-   (temporary file in the same folder, fsync, rename, fsync the folder; mode
-   kept, or 0666 & ~umask); a symbolic link is followed and its target
-   replaced; a device or FIFO is written in place; a folder is refused.
-   AXC_E_IO on failure, with errno set to the cause. */
-int axc__write_file_atomic(const char *path, const void *data, size_t size);
-#endif
-
 #endif

@@ -1,7 +1,10 @@
 /* Hosted writers and what is at the output path: FIFOs written in place,
    symbolic links followed, folders refused, missing folders created, modes
-   as for any new file, errno telling the real cause of AXC_E_IO. */
+   as for any new file, errno telling the real cause of AXC_E_IO; and the two
+   phases that let several files land together or not at all: stage, then
+   commit or discard. */
 #define _XOPEN_SOURCE 700
+#include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <ftw.h>
@@ -186,6 +189,154 @@ static void test_errno_tells_the_cause(void **state)
     chmod(locked, 0700);
 }
 
+/* Entries of a folder, "." and ".." left out. */
+static int entries(const char *folder)
+{
+    DIR *d = opendir(folder);
+    assert_non_null(d);
+    int n = 0;
+    for (struct dirent *e; (e = readdir(d));) n += strcmp(e->d_name, ".") && strcmp(e->d_name, "..");
+    closedir(d);
+    return n;
+}
+
+static void expect_text(const char *path, const char *text)
+{
+    char got[64] = {0};
+    FILE *fp = fopen(path, "rb");
+    assert_non_null(fp);
+    const size_t n = fread(got, 1, sizeof got - 1, fp);
+    fclose(fp);
+    assert_int_equal(n, strlen(text));
+    assert_string_equal(got, text);
+}
+
+static int exists(const char *path)
+{
+    struct stat st;
+    return lstat(path, &st) == 0;
+}
+
+/* Staged files change nothing at their paths; commit puts them there and
+   leaves no temporary. */
+static void test_stage_then_commit(void **state)
+{
+    (void)state;
+    char fresh[512], old[512];
+    in_dir(fresh, sizeof fresh, "a/b/cam.axc");
+    in_dir(old, sizeof old, "old.axc");
+    put(old, "old");
+    axc_staged_file *s[2];
+    assert_ok(axc_stage_file(&s[0], fresh, encoded, encoded_size));
+    assert_ok(axc_stage_file(&s[1], old, encoded, encoded_size));
+    assert_false(exists(fresh));
+    expect_text(old, "old");
+    assert_non_null(axc_staged_temp_path(s[1]));
+    assert_true(exists(axc_staged_temp_path(s[1]))); /* written, beside its file */
+    assert_int_equal(entries(dir), 3);                /* a/, old.axc, its temporary */
+    assert_ok(axc_commit_file(s[0]));
+    assert_ok(axc_commit_file(s[1]));
+    expect_written(fresh);
+    expect_written(old);
+    assert_int_equal(entries(dir), 2);
+    char folder[512];
+    assert_int_equal(entries(in_dir(folder, sizeof folder, "a/b")), 1);
+    /* axc_write_file is the two in one */
+    assert_ok(axc_write_file(old, "new", 3));
+    expect_text(old, "new");
+    assert_int_equal(entries(dir), 2);
+}
+
+/* Discarded files leave everything as it was: the replaced file, and no
+   temporary or folder made for them. */
+static void test_discard_leaves_nothing(void **state)
+{
+    (void)state;
+    char fresh[512], sibling[512], old[512];
+    in_dir(fresh, sizeof fresh, "new/sub/cam.axc");
+    in_dir(sibling, sizeof sibling, "new/sub/report.json");
+    in_dir(old, sizeof old, "old.axc");
+    put(old, "old");
+    axc_staged_file *s[3];
+    assert_ok(axc_stage_file(&s[0], fresh, encoded, encoded_size));
+    assert_ok(axc_stage_file(&s[1], sibling, "{}", 2)); /* in the folder made for the first */
+    assert_ok(axc_stage_file(&s[2], old, encoded, encoded_size));
+    for (int k = 2; k >= 0; --k) axc_discard_file(s[k]);
+    axc_discard_file(NULL);
+    expect_text(old, "old");
+    assert_int_equal(entries(dir), 1); /* new/ went with its files */
+}
+
+/* A stage that fails leaves nothing behind: no temporary, no folder made
+   for it; errno says why. */
+static void test_failed_stage_leaves_nothing(void **state)
+{
+    (void)state;
+    char plain[512], path[600];
+    in_dir(plain, sizeof plain, "plain");
+    put(plain, "x");
+    snprintf(path, sizeof path, "%s/cam.axc", plain);
+    axc_staged_file *s = (axc_staged_file *)&s; /* not NULL: the call must clear it */
+    errno = 0;
+    assert_err(axc_stage_file(&s, path, encoded, encoded_size), AXC_E_IO);
+    assert_int_equal(errno, ENOTDIR);
+    assert_null(s);
+    /* the folder is made, then the temporary's name is too long for it */
+    char name[251];
+    memset(name, 'n', sizeof name - 1);
+    name[sizeof name - 1] = '\0';
+    snprintf(path, sizeof path, "%s/made/%s", dir, name);
+    errno = 0;
+    assert_err(axc_stage_file(&s, path, encoded, encoded_size), AXC_E_IO);
+    assert_int_equal(errno, ENAMETOOLONG);
+    assert_null(s);
+    assert_int_equal(entries(dir), 1); /* plain only: made/ removed */
+    assert_err(axc_stage_file(NULL, path, encoded, encoded_size), AXC_E_ARGUMENT);
+    assert_err(axc_stage_file(&s, NULL, encoded, encoded_size), AXC_E_ARGUMENT);
+}
+
+/* A FIFO gets nothing when staged, the bytes at commit. */
+static void test_fifo_staged_in_place(void **state)
+{
+    (void)state;
+    char path[512];
+    in_dir(path, sizeof path, "pipe");
+    assert_int_equal(mkfifo(path, 0600), 0);
+    const int reader = open(path, O_RDONLY | O_NONBLOCK);
+    assert_true(reader >= 0);
+    axc_staged_file *s;
+    assert_ok(axc_stage_file(&s, path, encoded, encoded_size));
+    assert_null(axc_staged_temp_path(s));
+    unsigned char got[AXC_FILE_MAX_SIZE];
+    assert_true(read(reader, got, sizeof got) <= 0); /* nothing yet */
+    assert_int_equal(entries(dir), 1);
+    assert_ok(axc_commit_file(s));
+    const ssize_t n = read(reader, got, sizeof got);
+    close(reader);
+    assert_int_equal(n, encoded_size);
+    assert_memory_equal(got, encoded, encoded_size);
+    assert_int_equal(entries(dir), 1);
+}
+
+/* A commit that fails (the path became a folder after staging) removes the
+   temporary and says why. */
+static void test_failed_commit_removes_temporary(void **state)
+{
+    (void)state;
+    char path[512], inner[600];
+    in_dir(path, sizeof path, "cam.axc");
+    axc_staged_file *s;
+    assert_ok(axc_stage_file(&s, path, encoded, encoded_size));
+    assert_int_equal(mkdir(path, 0700), 0);
+    snprintf(inner, sizeof inner, "%s/x", path);
+    put(inner, "x");
+    errno = 0;
+    assert_err(axc_commit_file(s), AXC_E_IO);
+    assert_true(errno == EISDIR || errno == ENOTEMPTY || errno == EEXIST);
+    assert_int_equal(entries(dir), 1);
+    assert_int_equal(entries(path), 1);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -195,6 +346,11 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_missing_folders_created, setup, teardown),
         cmocka_unit_test_setup_teardown(test_modes, setup, teardown),
         cmocka_unit_test_setup_teardown(test_errno_tells_the_cause, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_stage_then_commit, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_discard_leaves_nothing, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_failed_stage_leaves_nothing, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_fifo_staged_in_place, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_failed_commit_removes_temporary, setup, teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

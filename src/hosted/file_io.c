@@ -1,4 +1,4 @@
-/* Hosted helpers: read a parameter file, write one (axc__write_file_atomic,
+/* Hosted helpers: read a parameter file, write one (axc_write_file,
    atomic_write.c). AXC_E_IO leaves the cause in errno. */
 #define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
@@ -33,5 +33,5 @@ int axc_params_write_file(const axc_params *params, const char *path)
     unsigned char buf[AXC_FILE_MAX_SIZE];
     int err = axc_params_encode(params, buf, sizeof buf, 0);
     if (err) return err;
-    return axc__write_file_atomic(path, buf, size);
+    return axc_write_file(path, buf, size);
 }

@@ -1,4 +1,4 @@
-/* Hosted helper: write a map file (axc__write_file_atomic, atomic_write.c). */
+/* Hosted helper: write a map file (axc_write_file, atomic_write.c). */
 #include <stdlib.h>
 #include "axcam_map.h"
 #include "../internal.h"
@@ -12,7 +12,7 @@ int axc_map_write_file(const axc_map *map, const char *path)
     unsigned char *buf = (unsigned char *)malloc(size);
     if (!buf) return AXC_E_IO;
     int err = axc_map_encode(map, buf, size, NULL);
-    if (!err) err = axc__write_file_atomic(path, buf, size);
+    if (!err) err = axc_write_file(path, buf, size);
     free(buf);
     return err;
 }

@@ -135,6 +135,23 @@ void write_camera(const axc_params& p, const std::string& path)
     check_axc(axc_params_write_file(&p, path.c_str()), path);
 }
 
+void write_camera(OutputSet& outputs, const axc_params& p, const std::string& path)
+{
+    std::string bytes(axc_params_encoded_size(&p), '\0');
+    check_axc(axc_params_encode(&p, bytes.data(), bytes.size(), nullptr), path);
+    outputs.add(path, bytes);
+}
+
+void refuse_same_outputs(const Args& a, const std::vector<std::string>& keys)
+{
+    auto name = [](const std::string& key) { return key == "output" ? std::string("-o") : "--" + key; };
+    for (size_t i = 0; i < keys.size(); ++i)
+        for (size_t j = i + 1; j < keys.size(); ++j)
+            if (a.has(keys[i]) && a.has(keys[j]) && same_output(a.get(keys[i]), a.get(keys[j])))
+                throw std::invalid_argument(name(keys[i]) + " and " + name(keys[j]) + " name the same file: " +
+                                            a.get(keys[j]));
+}
+
 json stats_json(const ErrorStats& s)
 {
     return {{"mean", s.mean}, {"max", s.max}, {"p90", s.p90}, {"count", s.count}, {"failed", s.failed}};

@@ -16,6 +16,7 @@
 #include "calib/calibration_options.hpp"
 #include "core/errors.hpp"
 #include "core/session.hpp"
+#include "io/output_set.hpp"
 #include "report/eval.hpp"
 
 namespace axcam::cli {
@@ -76,9 +77,16 @@ void size_option(const Args& a, const std::string& key, unsigned max, unsigned* 
 // A parameter file that also passes axc_model_init; std::runtime_error naming it.
 axc_params read_camera(const std::string& path);
 void write_camera(const axc_params& p, const std::string& path);
+// The same, staged in outputs (on disk at outputs.commit()).
+void write_camera(OutputSet& outputs, const axc_params& p, const std::string& path);
 
-// observations.json with "dense": true and the screen (a JSON object's text).
-void write_dense(const std::string& path, const Observations& obs, const std::string& screen);
+// observations.json with "dense": true and the screen (a JSON object's text),
+// staged in outputs.
+void write_dense(OutputSet& outputs, const std::string& path, const Observations& obs, const std::string& screen);
+
+// std::invalid_argument if two of the output options `keys` that are given
+// name the same file ("-o and --report name the same file: x").
+void refuse_same_outputs(const Args& a, const std::vector<std::string>& keys);
 
 json stats_json(const ErrorStats& s);
 

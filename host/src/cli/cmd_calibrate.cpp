@@ -68,9 +68,10 @@ static json status_json(const std::vector<ImageStatus>& status)
     return out;
 }
 
-// Detects, prints one line per image, writes OBS.json (and the statuses).
+// Detects, prints one line per image, stages OBS.json (and the statuses) in outputs.
 static Observations detect_and_write(const std::vector<std::string>& images, const std::string& board_spec,
-                                     const std::string& obs_path, const std::string& status_path)
+                                     const std::string& obs_path, const std::string& status_path,
+                                     OutputSet& outputs)
 {
     const BoardSpec board = parse_board(board_spec);
     DetectOptions o;
@@ -83,8 +84,8 @@ static Observations detect_and_write(const std::vector<std::string>& images, con
     }
     std::printf("detect: %zu of %zu images used -> %s\n", used, images.size(), obs_path.c_str());
     if (!used) throw std::runtime_error("detect: the board was found in no image");
-    write_observations(obs_path, d.observations);
-    if (!status_path.empty()) write_text_atomic(status_path, status_json(d.status).dump(2) + "\n");
+    outputs.add(obs_path, observations_text(d.observations));
+    if (!status_path.empty()) outputs.add(status_path, status_json(d.status).dump(2) + "\n");
     return d.observations;
 }
 
@@ -93,7 +94,10 @@ int cmd_detect(const Args& a)
     if (a.positional.empty()) throw std::invalid_argument("detect: give the images");
     if (!a.has("board")) throw std::invalid_argument("detect: --board SPEC is required");
     if (!a.has("output")) throw std::invalid_argument("detect: -o OBS.json is required");
-    detect_and_write(a.positional, a.get("board"), a.get("output"), a.get("status", ""));
+    refuse_same_outputs(a, {"output", "status"});
+    OutputSet outputs;
+    detect_and_write(a.positional, a.get("board"), a.get("output"), a.get("status", ""), outputs);
+    outputs.commit();
     return 0;
 }
 
@@ -119,7 +123,10 @@ int cmd_report(const Args& a)
     ReportInput in;
     in.camera = &p;
     in.observations = &obs;
-    print_report(write_report(in, a.get("output")), a.get("output"));
+    OutputSet outputs;
+    const ReportResult report = write_report(in, a.get("output"), outputs);
+    outputs.commit();
+    print_report(report, a.get("output"));
     return 0;
 }
 
@@ -141,7 +148,8 @@ static std::vector<std::string> images_in(const std::string& dir)
     return out;
 }
 
-static int cmd_compare(const Args& a, const Observations& obs, SensorKind sensor)
+// Stages the --report table and the -o camera in outputs.
+static void cmd_compare(const Args& a, const Observations& obs, SensorKind sensor, OutputSet& outputs)
 {
     const int folds = static_cast<int>(a.number("folds", 5));
     const auto rows = default_model_rows(sensor);
@@ -174,20 +182,18 @@ static int cmd_compare(const Args& a, const Observations& obs, SensorKind sensor
     }
     std::printf("(%d-fold leave-views-out cross-validation: each view predicted by the model fitted to the "
                 "others, its pose re-fitted)\n", folds);
-    if (a.has("report"))
-        write_text_atomic(a.get("report"), json{{"folds", folds}, {"rows", table}}.dump(2) + "\n");
+    if (a.has("report")) outputs.add(a.get("report"), json{{"folds", folds}, {"rows", table}}.dump(2) + "\n");
     if (best < 0) throw std::runtime_error("compare: no model could be fitted");
     std::printf("lowest held-out error: %s\n", results[best].label.c_str());
     if (a.has("output")) {
         const CalibrationResult r = calibrate(obs, rows[best].options);
-        write_camera(r.params, a.get("output"));
+        write_camera(outputs, r.params, a.get("output"));
         std::printf("calibrate: %s -> %s\n", results[best].label.c_str(), a.get("output").c_str());
     }
-    return 0;
 }
 
-// The observations: OBS.json, or detected in --images DIR (and written).
-static Observations observations_for(const Args& a)
+// The observations: OBS.json, or detected in --images DIR (and staged in outputs).
+static Observations observations_for(const Args& a, OutputSet& outputs)
 {
     if (!a.has("images")) {
         if (a.positional.size() != 1) throw std::invalid_argument("calibrate: one OBS.json expected");
@@ -197,7 +203,7 @@ static Observations observations_for(const Args& a)
     if (!a.has("board")) throw std::invalid_argument("calibrate: --images needs --board SPEC");
     const std::string dir = a.get("images");
     const std::string obs_path = a.get("observations", (std::filesystem::path(dir) / "observations.json").string());
-    return detect_and_write(images_in(dir), a.get("board"), obs_path, "");
+    return detect_and_write(images_in(dir), a.get("board"), obs_path, "", outputs);
 }
 
 // --loss none|huber[:S]|cauchy[:S]: the loss and its scale S (px).
@@ -247,8 +253,8 @@ static CalibrationOptions calibration_options(const Args& a)
 }
 
 // --report REPORT.json: the options, the fit, each view and parameter.
-static void write_calibration_json(const std::string& path, const Observations& obs, const CalibrationOptions& o,
-                                   const CalibrationResult& r)
+static void write_calibration_json(OutputSet& outputs, const std::string& path, const Observations& obs,
+                                   const CalibrationOptions& o, const CalibrationResult& r)
 {
     json views = json::array();
     for (size_t j = 0; j < obs.views.size(); ++j) {
@@ -276,32 +282,46 @@ static void write_calibration_json(const std::string& path, const Observations& 
                          {"parameters", params},
                          {"projection_uncertainty", projection_uncertainty_json(r.projection_uncertainty)},
                          {"warnings", r.warnings}};
-    write_text_atomic(path, report.dump(2) + "\n");
+    outputs.add(path, report.dump(2) + "\n");
+}
+
+// The calibration's report (as axcam report, with its poses), staged in outputs.
+static ReportResult stage_report(const Observations& obs, const CalibrationResult& r, const std::string& dir,
+                                 OutputSet& outputs)
+{
+    ReportInput in;
+    in.camera = &r.params;
+    in.observations = &obs;
+    in.result = &r;
+    in.poses = r.poses;
+    return write_report(in, dir, outputs);
 }
 
 int cmd_calibrate(const Args& a)
 {
-    const Observations obs = observations_for(a);
-    if (a.has("compare")) return cmd_compare(a, obs, kind_option(a, "sensor", SensorKind::homography));
+    refuse_same_outputs(a, {"output", "report", "observations"});
+    OutputSet outputs;  // every file lands at the end, or none
+    const Observations obs = observations_for(a, outputs);
+    if (a.has("compare")) {
+        cmd_compare(a, obs, kind_option(a, "sensor", SensorKind::homography), outputs);
+        outputs.commit();
+        return 0;
+    }
     if (!a.has("output")) throw std::invalid_argument("calibrate: -o CAM.axc is required");
     const CalibrationOptions o = calibration_options(a);
     const CalibrationResult r = calibrate(obs, o);
-    write_camera(r.params, a.get("output"));
     for (const auto& w : r.warnings) std::fprintf(stderr, "calibrate: warning: %s\n", w.c_str());
+    write_camera(outputs, r.params, a.get("output"));
+    if (a.has("report")) write_calibration_json(outputs, a.get("report"), obs, o, r);
+    ReportResult report;
+    if (a.has("report-dir")) report = stage_report(obs, r, a.get("report-dir"), outputs);
+    outputs.commit();
     std::printf("calibrate: %s, RMS %.4f px, %d iterations, %.2f s -> %s\n", to_string(o.model), r.rms_px,
                 r.iterations, r.seconds, a.get("output").c_str());
     if (!r.projection_uncertainty.empty())
         std::printf("calibrate: projection uncertainty (1 sigma, from the corners' noise): %s\n",
                     format_uncertainty(r.projection_uncertainty).c_str());
-    if (a.has("report")) write_calibration_json(a.get("report"), obs, o, r);
-    if (a.has("report-dir")) {
-        ReportInput in;
-        in.camera = &r.params;
-        in.observations = &obs;
-        in.result = &r;
-        in.poses = r.poses;
-        print_report(write_report(in, a.get("report-dir")), a.get("report-dir"));
-    }
+    if (a.has("report-dir")) print_report(report, a.get("report-dir"));
     return 0;
 }
 

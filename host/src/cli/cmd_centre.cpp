@@ -26,9 +26,9 @@ const char* const centre_help =
 namespace {
 
 // The surface as a heat map, cell = `cell` px, log of the criterion over its
-// range; a cross at the found centre, a circle at the truth.
-void plot_surface(const std::string& path, const std::vector<double>& v, int n, double step, const double found[2],
-                  const double* truth)
+// range; a cross at the found centre, a circle at the truth. Staged in outputs.
+void plot_surface(OutputSet& outputs, const std::string& path, const std::vector<double>& v, int n, double step,
+                  const double found[2], const double* truth)
 {
     const int cell = std::max(8, 480 / n), margin = 40;
     double lo = INFINITY, hi = -INFINITY;
@@ -54,7 +54,7 @@ void plot_surface(const std::string& path, const std::vector<double>& v, int n, 
                   found[1], truth ? ", o truth" : "");
     cv::putText(img, title, cv::Point(margin, margin - 12), cv::FONT_HERSHEY_SIMPLEX, 0.45, plot::kBlack, 1,
                 cv::LINE_AA);
-    plot::save_png(path, img);
+    plot::save_png(outputs, path, img);
 }
 
 }  // namespace
@@ -62,6 +62,7 @@ void plot_surface(const std::string& path, const std::vector<double>& v, int n, 
 int cmd_centre(const Args& a)
 {
     if (a.positional.size() != 1) throw std::invalid_argument("centre: OBS.json expected");
+    refuse_same_outputs(a, {"json", "plot"});
     const Observations obs = thin_for_centre_search(read_observations(a.positional[0]));
     HbOptions base;
     const std::string model = a.get("model", "noncentral");
@@ -87,18 +88,21 @@ int cmd_centre(const Args& a)
         out["truth"] = {truth[0], truth[1]};
         out["error_px"] = err;
     }
+    OutputSet outputs;  // the files land together at the end, or none
+    int n = 21;
+    double step = 1;
     if (a.has("plot")) {
-        int n = 21;
-        double step = 1;
         if (a.has("surface") && std::sscanf(a.get("surface").c_str(), "%d:%lf", &n, &step) != 2)
             throw std::invalid_argument("--surface expects N:STEP, e.g. 21:1");
         if (n < 3 || n > 201 || !(step > 0)) throw std::invalid_argument("--surface: N in 3..201, STEP > 0");
         const std::vector<double> s = criterion_surface(obs, base, o.criterion, r.centre, n, step);
-        plot_surface(a.get("plot"), s, n, step, r.centre, has_truth ? truth : nullptr);
+        plot_surface(outputs, a.get("plot"), s, n, step, r.centre, has_truth ? truth : nullptr);
         out["surface"] = {{"n", n}, {"step_px", step}, {"values", s}};
-        std::printf("centre: criterion surface %dx%d at %g px -> %s\n", n, n, step, a.get("plot").c_str());
     }
-    if (a.has("json")) write_text_atomic(a.get("json"), out.dump(2) + "\n");
+    if (a.has("json")) outputs.add(a.get("json"), out.dump(2) + "\n");
+    outputs.commit();
+    if (a.has("plot"))
+        std::printf("centre: criterion surface %dx%d at %g px -> %s\n", n, n, step, a.get("plot").c_str());
     return 0;
 }
 

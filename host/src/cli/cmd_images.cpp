@@ -4,7 +4,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <filesystem>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -33,6 +32,14 @@ const char* const undistort_help =
     "           at infinity. Matters for non-central cameras only.\n"
     "  --map    full: 6 bytes per output pixel, 1/32 px (default); mesh: nodes every 2^G px (G = 4)\n"
     "  --export-map FILE  also write the map file (docs/map-file.md) for devices\n";
+
+// What axc_map_write_file writes: the map file's bytes.
+static std::string map_file_bytes(const axc_map& m, const std::string& path)
+{
+    std::string bytes(axc_map_encoded_size(&m), '\0');
+    check_axc(bytes.empty() ? AXC_E_BAD_MAP : axc_map_encode(&m, bytes.data(), bytes.size(), nullptr), path);
+    return bytes;
+}
 
 int cmd_undistort(const Args& a)
 {
@@ -76,23 +83,27 @@ int cmd_undistort(const Args& a)
     if (images.empty() && !a.has("export-map"))
         throw std::invalid_argument("undistort: give images (and -o DIR) or --export-map FILE");
     if (!images.empty() && !a.has("output")) throw std::invalid_argument("undistort: -o DIR is required");
+    refuse_same_outputs(a, {"export-map", "output"});
 
     const axc_view v = make_view(o, camera);
     axc_map m;
     std::vector<uint32_t> storage;
     build_map(camera, v, o.map_kind, o.grid_log2, m, storage);
-    if (a.has("export-map")) {
-        const std::filesystem::path target(a.get("export-map"));
-        std::error_code ec;
-        if (target.has_parent_path()) std::filesystem::create_directories(target.parent_path(), ec);
-        check_axc(axc_map_write_file(&m, a.get("export-map").c_str()), a.get("export-map"));
-        std::printf("undistort: map %ux%u (%s) -> %s\n", m.width, m.height, map.c_str(), a.get("export-map").c_str());
-    }
+    OutputSet outputs;  // the map and the images land together at the end, or none
+    if (a.has("export-map")) outputs.add(a.get("export-map"), map_file_bytes(m, a.get("export-map")));
+    std::vector<std::string> written;
     if (!images.empty()) {
-        const auto written = undistort_images(m, images, a.get("output"), o.border);
-        std::printf("undistort: %zu of %zu images -> %s\n", written.size(), images.size(), a.get("output").c_str());
-        if (written.size() != images.size()) return 1;
+        written = undistort_images(m, images, a.get("output"), o.border, outputs);
+        if (written.size() != images.size())
+            throw std::runtime_error(std::to_string(images.size() - written.size()) + " of " +
+                                     std::to_string(images.size()) +
+                                     " images not undistorted (see above): nothing written");
     }
+    outputs.commit();
+    if (a.has("export-map"))
+        std::printf("undistort: map %ux%u (%s) -> %s\n", m.width, m.height, map.c_str(), a.get("export-map").c_str());
+    if (!images.empty())
+        std::printf("undistort: %zu of %zu images -> %s\n", written.size(), images.size(), a.get("output").c_str());
     return 0;
 }
 

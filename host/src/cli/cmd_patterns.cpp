@@ -64,14 +64,11 @@ std::string screen_json(const PatternSequence& seq, double wm, double hm)
 
 // observations.json plus the dense fields, spliced in after the opening brace
 // so that write_observations' layout is kept.
-void write_dense(const std::string& path, const Observations& obs, const std::string& screen)
+void write_dense(OutputSet& outputs, const std::string& path, const Observations& obs, const std::string& screen)
 {
-    write_observations(path, obs);
-    std::string text = read_text_file(path);
-    const size_t brace = text.find('{');
-    if (brace == std::string::npos) throw std::runtime_error(path + ": unexpected observations text");
-    text.insert(brace + 1, "\n  \"dense\": true,\n  \"screen\": " + screen + ",");
-    write_text_atomic(path, text);
+    std::string text = observations_text(obs);
+    text.insert(text.find('{') + 1, "\n  \"dense\": true,\n  \"screen\": " + screen + ",");
+    outputs.add(path, text);
 }
 
 int cmd_patterns(const Args& a)
@@ -84,11 +81,13 @@ int cmd_patterns(const Args& a)
         throw std::invalid_argument("--min-period expects a power of two, 2..4096");
     const PatternSequence seq = make_pattern_sequence(w, h, uint32_t(period));
     const std::string dir = a.get("output");
-    std::error_code ec;
-    fs::create_directories(dir, ec);
-    if (ec) throw std::runtime_error("cannot create " + dir + ": " + ec.message());
-    for (size_t k = 0; k < seq.frames.size(); ++k) write_png((fs::path(dir) / seq.frames[k].file).string(), pattern_image(seq, k));
-    write_text_atomic((fs::path(dir) / "patterns.json").string(), pattern_sequence_json(seq));
+    OutputSet outputs;  // every file lands at the end, or none
+    for (size_t k = 0; k < seq.frames.size(); ++k) {
+        const std::string path = (fs::path(dir) / seq.frames[k].file).string();
+        outputs.add(path, encode_png(pattern_image(seq, k), path));
+    }
+    outputs.add((fs::path(dir) / "patterns.json").string(), pattern_sequence_json(seq));
+    outputs.commit();
     std::printf("patterns: %zu frames for %ux%u px (%d + %d bits, narrowest stripes %u px) -> %s\n",
                 seq.frames.size(), w, h, seq.bits[0], seq.bits[1], 2 * seq.cell_px, dir.c_str());
     return 0;
@@ -148,7 +147,9 @@ int cmd_decode(const Args& a)
     for (const View& v : obs.views)
         if (v.name == name) throw std::runtime_error(out + " already has a view '" + name + "' (use --name)");
     obs.views.push_back(dense_view(d, seq, wm, hm, name, o.step));
-    write_dense(out, obs, screen);
+    OutputSet outputs;
+    write_dense(outputs, out, obs, screen);
+    outputs.commit();
     std::printf("decode: %s: %zu valid pixels, %zu correspondences (step %d) -> %s (%zu views)\n", name.c_str(),
                 d.valid_pixels, obs.views.back().corners.size(), o.step, out.c_str(), obs.views.size());
     return 0;

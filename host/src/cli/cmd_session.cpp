@@ -73,8 +73,9 @@ int cmd_synth(const Args& a)
         throw std::invalid_argument("--patterns: the screen size must be positive metres");
     if (a.has("patterns")) make_pattern_sequence(screen.width_px, screen.height_px, stripe);  // checks W, H, P now
     const SynthResult r = synthesize(o);
-    write_observations(dir + "/observations.json", r.observations);
-    write_truth(dir, r.truth);
+    OutputSet outputs;  // every file lands at the end, or none
+    outputs.add(dir + "/observations.json", observations_text(r.observations));
+    write_truth(outputs, dir, r.truth);
     size_t corners = 0;
     for (const auto& v : r.observations.views) corners += v.corners.size();
     std::printf("synth: %zu views, %zu corners, %zu test points -> %s\n", r.observations.views.size(),
@@ -87,7 +88,7 @@ int cmd_synth(const Args& a)
         char screen[160];
         std::snprintf(screen, sizeof screen, "{\"width_m\": %.10g, \"height_m\": %.10g, \"computed_step_px\": %.10g}",
                       (o.board_cols - 1) * o.square_m, (o.board_rows - 1) * o.square_m, step);
-        write_dense(dir + "/dense.json", dense, screen);
+        write_dense(outputs, dir + "/dense.json", dense, screen);
         size_t n = 0;
         for (const auto& v : dense.views) n += v.corners.size();
         std::printf("synth: %zu dense correspondences (every %g px, noise %g mm) -> %s/dense.json\n", n, step,
@@ -103,14 +104,15 @@ int cmd_synth(const Args& a)
         ChartRenderOptions ro;
         ro.seed = o.seed;
         std::vector<std::string> written;
-        render_session(r, board, ro, dir, &written);
+        render_session(r, board, ro, dir, outputs, &written);
         std::printf("synth: %zu images (board %s) -> %s/images\n", written.size(), spec, dir.c_str());
         if (a.has("patterns")) {
-            render_session_patterns(r, screen, stripe, ro, dir);
+            render_session_patterns(r, screen, stripe, ro, dir, outputs);
             std::printf("synth: patterns for a %ux%u px, %gx%g m screen -> %s/patterns\n", screen.width_px,
                         screen.height_px, screen.width_m, screen.height_m, dir.c_str());
         }
     }
+    outputs.commit();
     return 0;
 }
 

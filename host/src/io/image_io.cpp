@@ -9,7 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "axcam_map.h"
-#include "io/json_io.hpp"
+#include "io/output_set.hpp"
 
 namespace axcam {
 
@@ -43,7 +43,7 @@ Image read_image(const std::string& path, bool grey)
     return out;
 }
 
-void write_png(const std::string& path, const Image& image)
+std::string encode_png(const Image& image, const std::string& path)
 {
     const int type = image.format == AXC_PIXEL_GREY ? CV_8UC1 : CV_8UC3;
     cv::Mat m(int(image.height), int(image.width), type, const_cast<uint8_t*>(image.pixels.data()));
@@ -52,7 +52,12 @@ void write_png(const std::string& path, const Image& image)
     else bgr = m;
     std::vector<uint8_t> bytes;
     if (!cv::imencode(".png", bgr, bytes)) throw std::runtime_error(path + ": PNG encoding failed");
-    write_text_atomic(path, std::string(bytes.begin(), bytes.end()));  // bytes, not text: fine
+    return std::string(bytes.begin(), bytes.end());
+}
+
+void write_png(const std::string& path, const Image& image)
+{
+    write_text_atomic(path, encode_png(image, path));
 }
 
 }  // namespace axcam

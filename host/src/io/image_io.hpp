@@ -20,6 +20,9 @@ struct Image {
 // std::runtime_error naming the file when it cannot be read.
 Image read_image(const std::string& path, bool grey = false);
 
+// The image as the bytes of a PNG file, e.g. for OutputSet::add
+// (io/output_set.hpp); path: the file they are for, named if encoding fails.
+std::string encode_png(const Image& image, const std::string& path);
 // Writes a PNG as write_text_atomic writes a file (atomic replacement of a
 // regular file, links followed, devices and FIFOs written in place).
 void write_png(const std::string& path, const Image& image);

@@ -1,11 +1,6 @@
-// json_io.cpp — reading (validated) and atomic writing of the JSON files.
+// json_io.cpp — reading (validated) and writing of the JSON files.
 #include "io/json_io.hpp"
 
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
-#include <atomic>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -306,127 +301,9 @@ ojson named_pose_json(const Pose& p, const std::string& name)
     return v;
 }
 
-// Closes fd and removes the temporary unless released.
-struct TempFile {
-    std::string path;
-    int fd = -1;
-    ~TempFile()
-    {
-        if (fd >= 0) close(fd);
-        if (!path.empty()) unlink(path.c_str());
-    }
-};
-
-[[noreturn]] void io_fail(const std::string& path, const char* step)
-{
-    throw std::runtime_error(path + ": " + step + ": " + std::strerror(errno));
-}
-
-// path with its symbolic links followed: the file to replace (for a dangling
-// link, the file it names). A link's relative target is relative to the
-// link's folder.
-fs::path follow_links(const std::string& path)
-{
-    fs::path p(path);
-    std::error_code ec;
-    for (int hops = 0; fs::is_symlink(fs::symlink_status(p, ec)); ++hops) {
-        const fs::path next = fs::read_symlink(p, ec);
-        if (ec || hops == 40) {
-            errno = ec ? ec.value() : ELOOP;
-            io_fail(path, "cannot follow the symbolic link");
-        }
-        p = next.is_absolute() ? next : p.parent_path() / next;
-    }
-    return p;
-}
-
-void write_all(const std::string& path, int fd, const std::string& text)
-{
-    for (size_t done = 0; done < text.size();) {
-        const ssize_t n = write(fd, text.data() + done, text.size() - done);
-        if (n < 0 && errno == EINTR) continue;
-        if (n < 0) io_fail(path, "write failed");
-        done += size_t(n);
-    }
-}
-
-// A device or FIFO: it stays what it is; the text goes to it.
-void write_in_place(const std::string& path, const fs::path& target, const std::string& text)
-{
-    TempFile file;  // only for closing: path stays empty, nothing is removed
-    file.fd = open(target.c_str(), O_WRONLY | O_TRUNC | O_CLOEXEC);
-    if (file.fd < 0) io_fail(path, "cannot open");
-    write_all(path, file.fd, text);
-    const int fd = file.fd;
-    file.fd = -1;
-    if (close(fd) != 0) io_fail(path, "close failed");
-}
-
-// A new file in target's folder, mode 0666 & ~umask as any new file; old:
-// the file it will replace, whose mode it takes (nullptr: none).
-void open_temporary(const std::string& path, const fs::path& target, const struct stat* old, TempFile& tmp)
-{
-    static std::atomic<unsigned> counter{0};
-    const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-    // Hidden, unique name in the same directory: rename() is atomic only
-    // within one file system.
-    for (int attempt = 0; tmp.fd < 0; ++attempt) {
-        const std::string name = "." + target.filename().string() + ".tmp." + std::to_string(getpid()) + "." +
-                                 std::to_string(counter++);
-        const std::string candidate = (dir / name).string();
-        const int fd = open(candidate.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-        if (fd >= 0) {
-            tmp.fd = fd;
-            tmp.path = candidate;
-        } else if (errno != EEXIST || attempt > 100) {
-            io_fail(path, "cannot create temporary file");
-        }
-    }
-    if (old && fchmod(tmp.fd, old->st_mode & 07777) != 0) io_fail(path, "cannot set the mode");
-}
-
-// A regular file or none yet: temporary, fsync, rename, fsync the folder.
-void replace_atomically(const std::string& path, const fs::path& target, const struct stat* old,
-                        const std::string& text)
-{
-    const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-    std::error_code ec;
-    fs::create_directories(dir, ec);
-    if (ec) throw std::runtime_error(path + ": cannot create directory " + dir.string() + ": " + ec.message());
-    TempFile tmp;
-    open_temporary(path, target, old, tmp);
-    write_all(path, tmp.fd, text);
-    if (fsync(tmp.fd) != 0) io_fail(path, "fsync failed");
-    const int fd = tmp.fd;
-    tmp.fd = -1;
-    if (close(fd) != 0) io_fail(path, "close failed");
-    if (rename(tmp.path.c_str(), target.c_str()) != 0) io_fail(path, "cannot replace the file");
-    tmp.path.clear();
-    // Make the rename itself durable; file systems that cannot fsync a
-    // directory are not an error.
-    const int dfd = open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-    if (dfd >= 0) {
-        fsync(dfd);
-        close(dfd);
-    }
-}
-
 }  // namespace
 
-void write_text_atomic(const std::string& path, const std::string& text)
-{
-    const fs::path target = follow_links(path);
-    struct stat st;
-    const bool exists = stat(target.c_str(), &st) == 0;
-    if (exists && S_ISDIR(st.st_mode)) {
-        errno = EISDIR;
-        io_fail(path, "cannot replace the file");
-    }
-    if (exists && !S_ISREG(st.st_mode)) write_in_place(path, target, text);
-    else replace_atomically(path, target, exists ? &st : nullptr, text);
-}
-
-void write_observations(const std::string& path, const Observations& o)
+std::string observations_text(const Observations& o)
 {
     if (o.image_width <= 0 || o.image_height <= 0) throw std::invalid_argument("observations: bad image size");
     ojson j;
@@ -441,10 +318,15 @@ void write_observations(const std::string& path, const Observations& o)
         view["corners"] = std::move(corners);
         j["views"].push_back(std::move(view));
     }
-    write_text_atomic(path, to_text(j));
+    return to_text(j);
 }
 
-void write_truth(const std::string& dir, const Truth& t)
+void write_observations(const std::string& path, const Observations& o)
+{
+    write_text_atomic(path, observations_text(o));
+}
+
+void write_truth(OutputSet& outputs, const std::string& dir, const Truth& t)
 {
     const TruthLens& l = t.lens;
     validate_truth_lens(l);
@@ -491,10 +373,17 @@ void write_truth(const std::string& dir, const Truth& t)
     }
     ojson tp;
     tp["points"] = std::move(points);
-    // Both texts are built before either file is touched.
+    // Both texts are built before either file is staged.
     const std::string truth_text = to_text(truth), points_text = to_text(tp);
-    write_text_atomic((fs::path(dir) / "truth.json").string(), truth_text);
-    write_text_atomic((fs::path(dir) / "test_points.json").string(), points_text);
+    outputs.add((fs::path(dir) / "truth.json").string(), truth_text);
+    outputs.add((fs::path(dir) / "test_points.json").string(), points_text);
+}
+
+void write_truth(const std::string& dir, const Truth& t)
+{
+    OutputSet outputs;
+    write_truth(outputs, dir, t);
+    outputs.commit();
 }
 
 nlohmann::json pose_json(const Pose& p) { return {{"R", p.R}, {"t", p.t}}; }

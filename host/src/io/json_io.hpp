@@ -1,5 +1,6 @@
 // json_io.hpp — the host tool's JSON files (formats: docs/host-files.md):
-// observations.json, truth.json and test_points.json, and atomic writing.
+// observations.json, truth.json and test_points.json (written through
+// io/output_set.hpp).
 //
 // Readers throw std::runtime_error naming the file and the offending field
 // ("obs.json: views[2].corners[7]: expected [X, Y, u, v], got 3 elements").
@@ -13,26 +14,20 @@
 #include <nlohmann/json.hpp>
 
 #include "core/session.hpp"
+#include "io/output_set.hpp"  // write_text_atomic: every writer writes through it
 
 namespace axcam {
 
 Observations read_observations(const std::string& path);
 void write_observations(const std::string& path, const Observations& observations);
+// What write_observations writes.
+std::string observations_text(const Observations& observations);
 
 // DIR/truth.json (lens and poses) and DIR/test_points.json.
 Truth read_truth(const std::string& dir);
 void write_truth(const std::string& dir, const Truth& truth);
-
-// Writes text to path as the runtime's file writers do (docs/promises.md,
-// "Writing files"). A regular file, or none yet, is replaced atomically: a
-// temporary file in the same directory, written and fsync'ed, then renamed
-// over it (and the directory fsync'ed); missing parent directories are
-// created; a replaced file keeps its mode, a new one gets 0666 & ~umask. A
-// symbolic link is followed and its target replaced, the link kept. A
-// device or FIFO is written in place (open, write; no rename). A directory
-// is refused. On failure the temporary is removed and std::runtime_error
-// thrown, naming path and the cause (strerror).
-void write_text_atomic(const std::string& path, const std::string& text);
+// The same, staged in outputs: on disk at outputs.commit().
+void write_truth(OutputSet& outputs, const std::string& dir, const Truth& truth);
 
 // {"R": [9 numbers, row-major], "t": [3 numbers]}, as report.json files carry a pose.
 nlohmann::json pose_json(const Pose& pose);

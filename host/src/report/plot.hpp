@@ -12,6 +12,8 @@
 
 #include <opencv2/core.hpp>
 
+#include "io/output_set.hpp"
+
 namespace axcam {
 namespace plot {
 
@@ -29,8 +31,8 @@ std::string tick_label(double value, double step);
 // A 1, 2 or 5 x 10^k value no larger than x (> 0).
 double nice_floor(double x);
 
-// Writes an 8-bit BGR image as PNG (atomically, via image_io's write_png).
-void save_png(const std::string& path, const cv::Mat& bgr);
+// Stages an 8-bit BGR image as a PNG file in outputs.
+void save_png(OutputSet& outputs, const std::string& path, const cv::Mat& bgr);
 
 class Figure {
 public:
@@ -59,7 +61,7 @@ public:
     void x_ticks(std::vector<std::pair<double, std::string>> ticks);
 
     cv::Mat render() const;
-    void save(const std::string& path) const { save_png(path, render()); }
+    void save(OutputSet& outputs, const std::string& path) const { save_png(outputs, path, render()); }
 
 private:
     struct Axis {
@@ -118,7 +120,7 @@ public:
     void colorbar(double lo, double hi, const std::string& label);
 
     cv::Mat render() const;
-    void save(const std::string& path) const { save_png(path, render()); }
+    void save(OutputSet& outputs, const std::string& path) const { save_png(outputs, path, render()); }
 
 private:
     int image_width_, image_height_;

@@ -18,6 +18,7 @@
 #include "axcam.h"
 #include "calib/calibrate.hpp"
 #include "core/session.hpp"
+#include "io/output_set.hpp"
 
 namespace axcam {
 
@@ -59,11 +60,14 @@ struct ReportResult {
 
 // Writes into dir (created if missing): residuals.png, residual_histogram.png,
 // coverage.png, distortion.png, viewpoint_shift.png, views.png, report.json,
-// summary.txt. Throws std::invalid_argument for missing inputs, a pose count
-// that does not match the views, or a camera whose radial functions are
-// tables, and std::runtime_error if the camera is invalid or a file cannot be
-// written.
+// summary.txt; all of them or, on failure, none. Throws std::invalid_argument
+// for missing inputs, a pose count that does not match the views, or a camera
+// whose radial functions are tables, and std::runtime_error if the camera is
+// invalid or a file cannot be written.
 ReportResult write_report(const ReportInput& input, const std::string& dir);
+// The same, the files staged in outputs (on disk at outputs.commit()), so
+// that they land together with a command's other outputs.
+ReportResult write_report(const ReportInput& input, const std::string& dir, OutputSet& outputs);
 
 // {"0.3": {"rms_px", "max_px", "points"}, "1": ..., "inf": ...}: the calibration's
 // projection uncertainty as report.json files carry it.

@@ -62,7 +62,7 @@ void coverage_notes(const ReportData& d, plot::ImagePlot& fig)
 
 }  // namespace
 
-void draw_residuals(const ReportData& d, const std::string& path)
+void draw_residuals(const ReportData& d, OutputSet& outputs, const std::string& path)
 {
     const std::vector<double>& errs = d.errors;
     plot::ImagePlot fig(d.width, d.height, "Residuals (projected - detected), magnified");
@@ -84,10 +84,10 @@ void draw_residuals(const ReportData& d, const std::string& path)
     fig.note("sigma per axis " + fmt("%.3f", d.sigma) + " px");
     fig.note("largest " + fmt("%.3f", largest_error(d)) + " px");
     fig.colorbar(0, cmax, "|residual| (px), red >= 4 sigma");
-    fig.save(path);
+    fig.save(outputs, path);
 }
 
-void draw_residual_histogram(const ReportData& d, const std::string& path)
+void draw_residual_histogram(const ReportData& d, OutputSet& outputs, const std::string& path)
 {
     const ResidualHistogram& h = d.histogram;
     const double sigma = d.sigma, outlier = d.thresholds.corner_outlier_sigma;
@@ -107,10 +107,10 @@ void draw_residual_histogram(const ReportData& d, const std::string& path)
     fig.vline(d.rms, plot::kGreen, "RMS " + fmt("%.3f", d.rms) + " px", false);
     if (outlier * sigma < h.xmax) fig.vline(outlier * sigma, plot::kRed, fmt("%g", outlier) + " sigma");
     if (h.beyond) fig.note(std::to_string(h.beyond) + " corner(s) beyond " + fmt("%.3g", h.xmax) + " px");
-    fig.save(path);
+    fig.save(outputs, path);
 }
 
-void draw_coverage(const ReportData& d, const std::string& path)
+void draw_coverage(const ReportData& d, OutputSet& outputs, const std::string& path)
 {
     const Intrinsics<double>& m = d.model;
     const Coverage& c = d.coverage;
@@ -141,10 +141,10 @@ void draw_coverage(const ReportData& d, const std::string& path)
     if (reference_shown) fig.legend("reference radius", plot::kPurple, true);
     fig.legend("15 deg rings", plot::kGrey, true);
     coverage_notes(d, fig);
-    fig.save(path);
+    fig.save(outputs, path);
 }
 
-void draw_distortion(const ReportData& d, const std::string& path)
+void draw_distortion(const ReportData& d, OutputSet& outputs, const std::string& path)
 {
     const Intrinsics<double>& m = d.model;
     const double rho_hi = std::max(d.rho_valid, d.rho_data);
@@ -164,10 +164,10 @@ void draw_distortion(const ReportData& d, const std::string& path)
     fig.hline(90, plot::kGrey, "90 deg", true, true);
     fig.vline(d.rho_valid, plot::kRed, "valid radius " + fmt("%.0f", d.rho_valid) + " px");
     fig.vline(d.rho_data, plot::kGreen, "outermost corner " + fmt("%.0f", d.rho_data) + " px");
-    fig.save(path);
+    fig.save(outputs, path);
 }
 
-void draw_viewpoint_shift(const ReportData& d, const std::string& path)
+void draw_viewpoint_shift(const ReportData& d, OutputSet& outputs, const std::string& path)
 {
     std::vector<double> a, g;
     for (int i = 0; i <= 300; ++i) {
@@ -182,10 +182,10 @@ void draw_viewpoint_shift(const ReportData& d, const std::string& path)
     else fig.y_axis("g (mm)");
     fig.line(a, g, plot::kBlue, d.central ? "g = 0 (central model)" : "g: ray origin on the axis");
     fig.note("g > 0: the ray starts in front of the axis origin");
-    fig.save(path);
+    fig.save(outputs, path);
 }
 
-void draw_views(const ReportData& d, const std::string& path)
+void draw_views(const ReportData& d, OutputSet& outputs, const std::string& path)
 {
     const size_t J = d.views.size();
     std::vector<double> x, h;
@@ -206,7 +206,7 @@ void draw_views(const ReportData& d, const std::string& path)
     fig.hline(d.view_limit, plot::kRed, "outlier above " + fmt("%.3f", d.view_limit) + " px");
     for (const auto& n : d.outlier_names) fig.note("outlier: " + n);
     if (unused) fig.note(std::to_string(unused) + " view(s) without a pose (no bar)");
-    fig.save(path);
+    fig.save(outputs, path);
 }
 
 }  // namespace axcam

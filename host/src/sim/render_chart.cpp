@@ -237,6 +237,14 @@ Image render_chart_view(const PixelRay& camera, uint32_t width, uint32_t height,
 void render_session(const SynthResult& session, const BoardSpec& board, const ChartRenderOptions& options,
                     const std::string& dir, std::vector<std::string>* written, bool heldout)
 {
+    OutputSet outputs;
+    render_session(session, board, options, dir, outputs, written, heldout);
+    outputs.commit();
+}
+
+void render_session(const SynthResult& session, const BoardSpec& board, const ChartRenderOptions& options,
+                    const std::string& dir, OutputSet& outputs, std::vector<std::string>* written, bool heldout)
+{
     check_options(options);
     const Truth& truth = session.truth;
     struct Job {
@@ -249,10 +257,7 @@ void render_session(const SynthResult& session, const BoardSpec& board, const Ch
         for (const HeldOutView& h : truth.heldout_views) jobs.push_back({h.name, &h.pose});
     for (const Job& j : jobs) check_view_file_name(j.name);
 
-    const std::filesystem::path images = std::filesystem::path(dir) / "images";
-    std::error_code ec;
-    std::filesystem::create_directories(images, ec);
-    if (ec) throw std::runtime_error("render: cannot create " + images.string() + ": " + ec.message());
+    const std::filesystem::path images = std::filesystem::path(dir) / "images";  // made by the first image staged
 
     const auto start = std::chrono::steady_clock::now();
     const ChartRenderer renderer(chart_camera(truth.lens), board);
@@ -271,7 +276,8 @@ void render_session(const SynthResult& session, const BoardSpec& board, const Ch
             if (written) written->push_back(path);
             const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
             std::fprintf(stderr, "render: %zu/%zu %s (%.1f s)\n", k + 1, jobs.size(), path.c_str(), s);
-            writing = std::async(std::launch::async, [img, path] { write_png(path, *img); });
+            writing = std::async(std::launch::async,
+                                 [img, path, &outputs] { outputs.add(path, encode_png(*img, path)); });
         }
         finish();
     } catch (...) {

@@ -23,6 +23,7 @@
 
 #include "core/session.hpp"
 #include "io/image_io.hpp"
+#include "io/output_set.hpp"
 #include "sim/chart_camera.hpp"
 #include "sim/synth.hpp"
 #include "vision/board.hpp"
@@ -76,5 +77,9 @@ Image render_chart_view(const PixelRay& camera, uint32_t width, uint32_t height,
 // Throws std::runtime_error if a file cannot be written.
 void render_session(const SynthResult& session, const BoardSpec& board, const ChartRenderOptions& options,
                     const std::string& dir, std::vector<std::string>* written = nullptr, bool heldout = false);
+// The same, the images staged in outputs (on disk at outputs.commit()).
+void render_session(const SynthResult& session, const BoardSpec& board, const ChartRenderOptions& options,
+                    const std::string& dir, OutputSet& outputs, std::vector<std::string>* written = nullptr,
+                    bool heldout = false);
 
 }  // namespace axcam

@@ -134,7 +134,7 @@ Image ScreenRenderer::render(const Prepared& at, const Image& img, const ImageFo
 }
 
 void render_session_patterns(const SynthResult& session, const ScreenSpec& screen, uint32_t min_stripe_px,
-                             const ImageFormation& options, const std::string& dir)
+                             const ImageFormation& options, const std::string& dir, OutputSet& outputs)
 {
     const PatternSequence seq = make_pattern_sequence(screen.width_px, screen.height_px, min_stripe_px);
     std::vector<Image> frames;
@@ -146,12 +146,13 @@ void render_session_patterns(const SynthResult& session, const ScreenSpec& scree
         const std::string name = view_file_name(session, j);
         check_view_file_name(name);
         const fs::path out = fs::path(dir) / "patterns" / name;
-        write_text_atomic((out / "patterns.json").string(), pattern_sequence_json(seq));  // creates the folder
+        outputs.add((out / "patterns.json").string(), pattern_sequence_json(seq));  // makes the folder
         const ScreenRenderer::Prepared at = renderer.prepare(truth.poses[j]);
         for (size_t k = 0; k < frames.size(); ++k) {
             ImageFormation o = options;
             o.seed = options.seed ^ (uint64_t(j) * 1000003u + k);
-            write_png((out / seq.frames[k].file).string(), renderer.render(at, frames[k], o));
+            const std::string path = (out / seq.frames[k].file).string();
+            outputs.add(path, encode_png(renderer.render(at, frames[k], o), path));
         }
         std::fprintf(stderr, "render: patterns %zu/%zu -> %s\n", j + 1, truth.poses.size(), out.string().c_str());
     }

@@ -19,6 +19,7 @@
 
 #include "core/session.hpp"
 #include "io/image_io.hpp"
+#include "io/output_set.hpp"
 #include "sim/chart_camera.hpp"
 #include "sim/synth.hpp"
 
@@ -67,8 +68,9 @@ private:
 // A session's pattern sequence, rendered for every view pose of the truth:
 // DIR/patterns/<view name>/pattern_NNN.png (+ patterns.json), frame k of view
 // j with noise seed options.seed ^ (j * 1000003 + k). One progress line per
-// view on stderr. Throws std::runtime_error if a file cannot be written.
+// view on stderr. The files are staged in outputs (on disk at
+// outputs.commit()). Throws std::runtime_error if a file cannot be staged.
 void render_session_patterns(const SynthResult& session, const ScreenSpec& screen, uint32_t min_stripe_px,
-                             const ImageFormation& options, const std::string& dir);
+                             const ImageFormation& options, const std::string& dir, OutputSet& outputs);
 
 }  // namespace axcam

@@ -70,13 +70,10 @@ void build_map(const axc_model& camera, const axc_view& view, int map_kind, int 
 }
 
 std::vector<std::string> undistort_images(const axc_map& map, const std::vector<std::string>& images,
-                                          const std::string& out_dir, int border)
+                                          const std::string& out_dir, int border, OutputSet& outputs)
 {
     std::vector<std::string> written;
     const uint8_t border_value[3] = {0, 0, 0};
-    std::error_code ec;
-    fs::create_directories(out_dir, ec);
-    if (ec) throw std::runtime_error(out_dir + ": cannot create the folder: " + ec.message());
     size_t done = 0;
     for (const std::string& path : images) {
         ++done;
@@ -97,7 +94,7 @@ std::vector<std::string> undistort_images(const axc_map& map, const std::vector<
             if (!err) err = axc_remap(&map, &src, &dst, border, border_value, 0, map.height);
             check_axc(err, path + ": remap");
             const std::string target = (fs::path(out_dir) / fs::path(path).stem()).string() + ".png";
-            write_png(target, out);
+            outputs.add(target, encode_png(out, target));
             written.push_back(target);
             std::fprintf(stderr, "undistort: %zu/%zu -> %s\n", done, images.size(), target.c_str());
         } catch (const std::exception& e) {

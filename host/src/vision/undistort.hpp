@@ -8,6 +8,7 @@
 
 #include "axcam.h"
 #include "axcam_map.h"
+#include "io/output_set.hpp"
 
 namespace axcam {
 
@@ -33,11 +34,12 @@ axc_view make_view(const UndistortOptions& options, const axc_model& camera);
 void build_map(const axc_model& camera, const axc_view& view, int map_kind, int grid_log2,
                axc_map& map, std::vector<uint32_t>& storage);
 
-// Remaps each input image (grey or colour, the camera's size) and writes
-// DIR/<name>.png; returns the files written. A file that cannot be read or
-// has the wrong size is reported on stderr and skipped; the function throws
-// only if no image could be processed while some were given.
+// Remaps each input image (grey or colour, the camera's size) and stages
+// DIR/<name>.png in outputs (on disk at outputs.commit()); returns the files
+// staged. A file that cannot be read or has the wrong size is reported on
+// stderr and skipped; the function throws only if no image could be processed
+// while some were given.
 std::vector<std::string> undistort_images(const axc_map& map, const std::vector<std::string>& images,
-                                          const std::string& out_dir, int border);
+                                          const std::string& out_dir, int border, OutputSet& outputs);
 
 }  // namespace axcam
