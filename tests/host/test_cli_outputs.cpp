@@ -199,11 +199,18 @@ void test_interrupted_run_leaves_no_temporary(void**)
               (t / "s").c_str(), (char*)nullptr);
         _exit(127);
     }
-    // until the first image is staged (its temporary exists)
+    // until the first image is staged (its temporary exists); names only,
+    // error codes, as files come and go meanwhile
+    auto first_image_staged = [&] {
+        std::error_code ec;
+        for (fs::directory_iterator it(t / "s/images", ec), end; !ec && it != end; it.increment(ec))
+            if (it->path().filename().string().rfind("view_000.png.tmp", 0) == 0) return true;
+        return false;
+    };
     bool staged = false;
     for (int k = 0; k < 600 && !staged; ++k) {
         std::this_thread::sleep_for(std::chrono::milliseconds(50));
-        staged = listing(t).find("images/view_000.png.tmp") != std::string::npos;
+        staged = first_image_staged();
     }
     kill(pid, SIGINT);
     int st = 0;

@@ -82,10 +82,8 @@ int cmd_patterns(const Args& a)
     const PatternSequence seq = make_pattern_sequence(w, h, uint32_t(period));
     const std::string dir = a.get("output");
     OutputSet outputs;  // every file lands at the end, or none
-    for (size_t k = 0; k < seq.frames.size(); ++k) {
-        const std::string path = (fs::path(dir) / seq.frames[k].file).string();
-        outputs.add(path, encode_png(pattern_image(seq, k), path));
-    }
+    for (size_t k = 0; k < seq.frames.size(); ++k)
+        write_png(outputs, (fs::path(dir) / seq.frames[k].file).string(), pattern_image(seq, k));
     outputs.add((fs::path(dir) / "patterns.json").string(), pattern_sequence_json(seq));
     outputs.commit();
     std::printf("patterns: %zu frames for %ux%u px (%d + %d bits, narrowest stripes %u px) -> %s\n",

@@ -43,6 +43,9 @@ Image read_image(const std::string& path, bool grey)
     return out;
 }
 
+namespace {
+
+// The bytes of the PNG file; path: the file they are for, named if encoding fails.
 std::string encode_png(const Image& image, const std::string& path)
 {
     const int type = image.format == AXC_PIXEL_GREY ? CV_8UC1 : CV_8UC3;
@@ -55,9 +58,16 @@ std::string encode_png(const Image& image, const std::string& path)
     return std::string(bytes.begin(), bytes.end());
 }
 
+}  // namespace
+
 void write_png(const std::string& path, const Image& image)
 {
     write_text_atomic(path, encode_png(image, path));
+}
+
+void write_png(OutputSet& outputs, const std::string& path, const Image& image)
+{
+    outputs.add(path, encode_png(image, path));
 }
 
 }  // namespace axcam

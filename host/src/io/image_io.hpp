@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "io/output_set.hpp"
+
 namespace axcam {
 
 struct Image {
@@ -20,11 +22,10 @@ struct Image {
 // std::runtime_error naming the file when it cannot be read.
 Image read_image(const std::string& path, bool grey = false);
 
-// The image as the bytes of a PNG file, e.g. for OutputSet::add
-// (io/output_set.hpp); path: the file they are for, named if encoding fails.
-std::string encode_png(const Image& image, const std::string& path);
 // Writes a PNG as write_text_atomic writes a file (atomic replacement of a
 // regular file, links followed, devices and FIFOs written in place).
 void write_png(const std::string& path, const Image& image);
+// The same, staged in outputs (on disk at outputs.commit()).
+void write_png(OutputSet& outputs, const std::string& path, const Image& image);
 
 }  // namespace axcam

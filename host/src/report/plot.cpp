@@ -168,7 +168,7 @@ void save_png(OutputSet& outputs, const std::string& path, const cv::Mat& bgr)
     img.pixels.resize(size_t(rgb.cols) * rgb.rows * 3);
     for (int y = 0; y < rgb.rows; ++y)
         std::copy(rgb.ptr<uint8_t>(y), rgb.ptr<uint8_t>(y) + rgb.cols * 3, &img.pixels[size_t(y) * rgb.cols * 3]);
-    outputs.add(path, encode_png(img, path));
+    write_png(outputs, path, img);
 }
 
 // ---- Figure -----------------------------------------------------------------

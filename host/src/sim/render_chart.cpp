@@ -276,8 +276,7 @@ void render_session(const SynthResult& session, const BoardSpec& board, const Ch
             if (written) written->push_back(path);
             const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
             std::fprintf(stderr, "render: %zu/%zu %s (%.1f s)\n", k + 1, jobs.size(), path.c_str(), s);
-            writing = std::async(std::launch::async,
-                                 [img, path, &outputs] { outputs.add(path, encode_png(*img, path)); });
+            writing = std::async(std::launch::async, [img, path, &outputs] { write_png(outputs, path, *img); });
         }
         finish();
     } catch (...) {

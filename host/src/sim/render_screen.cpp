@@ -151,8 +151,7 @@ void render_session_patterns(const SynthResult& session, const ScreenSpec& scree
         for (size_t k = 0; k < frames.size(); ++k) {
             ImageFormation o = options;
             o.seed = options.seed ^ (uint64_t(j) * 1000003u + k);
-            const std::string path = (out / seq.frames[k].file).string();
-            outputs.add(path, encode_png(renderer.render(at, frames[k], o), path));
+            write_png(outputs, (out / seq.frames[k].file).string(), renderer.render(at, frames[k], o));
         }
         std::fprintf(stderr, "render: patterns %zu/%zu -> %s\n", j + 1, truth.poses.size(), out.string().c_str());
     }

@@ -94,7 +94,7 @@ std::vector<std::string> undistort_images(const axc_map& map, const std::vector<
             if (!err) err = axc_remap(&map, &src, &dst, border, border_value, 0, map.height);
             check_axc(err, path + ": remap");
             const std::string target = (fs::path(out_dir) / fs::path(path).stem()).string() + ".png";
-            outputs.add(target, encode_png(out, target));
+            write_png(outputs, target, out);
             written.push_back(target);
             std::fprintf(stderr, "undistort: %zu/%zu -> %s\n", done, images.size(), target.c_str());
         } catch (const std::exception& e) {
