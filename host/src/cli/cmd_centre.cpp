@@ -26,9 +26,9 @@ const char* const centre_help =
 namespace {
 
 // The surface as a heat map, cell = `cell` px, log of the criterion over its
-// range; a cross at the found centre, a circle at the truth.
-void plot_surface(const std::string& path, const std::vector<double>& v, int n, double step, const double found[2],
-                  const double* truth)
+// range; a cross at the found centre, a circle at the truth. Staged in outputs.
+void plot_surface(OutputSet& outputs, const std::string& path, const std::vector<double>& v, int n, double step,
+                  const double found[2], const double* truth)
 {
     const int cell = std::max(8, 480 / n), margin = 40;
     double lo = INFINITY, hi = -INFINITY;
@@ -54,7 +54,7 @@ void plot_surface(const std::string& path, const std::vector<double>& v, int n, 
                   found[1], truth ? ", o truth" : "");
     cv::putText(img, title, cv::Point(margin, margin - 12), cv::FONT_HERSHEY_SIMPLEX, 0.45, plot::kBlack, 1,
                 cv::LINE_AA);
-    plot::save_png(path, img);
+    plot::save_png(outputs, path, img);
 }
 
 // --surface N:STEP: N whole, 3..201, STEP > 0 px.
@@ -73,6 +73,7 @@ void surface_option(const std::string& spec, int* n, double* step)
 int cmd_centre(const Args& a)
 {
     if (a.positional.size() != 1) throw std::invalid_argument("centre: OBS.json expected");
+    refuse_same_outputs(a, {"json", "plot"});
     const Observations obs = thin_for_centre_search(read_observations(a.positional[0]));
     if (obs.views.empty()) throw std::runtime_error(a.positional[0] + ": has no views: nothing to search the centre with");
     HbOptions base;
@@ -102,13 +103,16 @@ int cmd_centre(const Args& a)
         out["truth"] = {truth[0], truth[1]};
         out["error_px"] = err;
     }
+    OutputSet outputs;  // the files land together at the end, or none
     if (a.has("plot")) {
         const std::vector<double> s = criterion_surface(obs, base, o.criterion, r.centre, n, step);
-        plot_surface(a.get("plot"), s, n, step, r.centre, has_truth ? truth : nullptr);
+        plot_surface(outputs, a.get("plot"), s, n, step, r.centre, has_truth ? truth : nullptr);
         out["surface"] = {{"n", n}, {"step_px", step}, {"values", s}};
-        std::printf("centre: criterion surface %dx%d at %g px -> %s\n", n, n, step, a.get("plot").c_str());
     }
-    if (a.has("json")) write_text_atomic(a.get("json"), out.dump(2) + "\n");
+    if (a.has("json")) outputs.add(a.get("json"), out.dump(2) + "\n");
+    outputs.commit();
+    if (a.has("plot"))
+        std::printf("centre: criterion surface %dx%d at %g px -> %s\n", n, n, step, a.get("plot").c_str());
     return 0;
 }
 

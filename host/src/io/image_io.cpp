@@ -16,6 +16,7 @@
 #include "core/library_log.hpp"
 #include "io/file_reader.hpp"
 #include "io/json_io.hpp"
+#include "io/output_set.hpp"
 
 namespace axcam {
 
@@ -91,7 +92,10 @@ Image read_image(const std::string& path, bool grey)
     return out;
 }
 
-void write_png(const std::string& path, const Image& image)
+namespace {
+
+// The bytes of the PNG file; path: the file they are for, named if encoding fails.
+std::string encode_png(const Image& image, const std::string& path)
 {
     const int type = image.format == AXC_PIXEL_GREY ? CV_8UC1 : CV_8UC3;
     cv::Mat m(int(image.height), int(image.width), type, const_cast<uint8_t*>(image.pixels.data()));
@@ -100,7 +104,19 @@ void write_png(const std::string& path, const Image& image)
     else bgr = m;
     std::vector<uint8_t> bytes;
     if (!cv::imencode(".png", bgr, bytes)) throw std::runtime_error(path + ": PNG encoding failed");
-    write_text_atomic(path, std::string(bytes.begin(), bytes.end()));  // bytes, not text: fine
+    return std::string(bytes.begin(), bytes.end());
+}
+
+}  // namespace
+
+void write_png(const std::string& path, const Image& image)
+{
+    write_text_atomic(path, encode_png(image, path));
+}
+
+void write_png(OutputSet& outputs, const std::string& path, const Image& image)
+{
+    outputs.add(path, encode_png(image, path));
 }
 
 }  // namespace axcam

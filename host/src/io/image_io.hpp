@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "io/output_set.hpp"
+
 namespace axcam {
 
 struct Image {
@@ -23,5 +25,7 @@ Image read_image(const std::string& path, bool grey = false);
 // Writes a PNG as write_text_atomic writes a file (atomic replacement of a
 // regular file, links followed, devices and FIFOs written in place).
 void write_png(const std::string& path, const Image& image);
+// The same, staged in outputs (on disk at outputs.commit()).
+void write_png(OutputSet& outputs, const std::string& path, const Image& image);
 
 }  // namespace axcam
