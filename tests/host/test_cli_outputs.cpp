@@ -224,9 +224,9 @@ void test_interrupted_run_leaves_no_temporary(void**)
 
 int setup(void**)
 {
-    char tmpl[] = "/tmp/axcam-cli-outputs-XXXXXX";
-    if (!mkdtemp(tmpl)) return -1;
-    root = tmpl;
+    std::string t = (fs::temp_directory_path() / "axcam-cli-outputs-XXXXXX").string();
+    if (!mkdtemp(t.data())) return -1;
+    root = t;
     return run("synth --views 8 -o " + (root / "s").string()).status;
 }
 

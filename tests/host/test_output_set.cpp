@@ -36,8 +36,9 @@ struct TempDir {
     fs::path path;
     TempDir()
     {
-        char tmpl[] = "/tmp/axcam-output-set-XXXXXX";
-        path = mkdtemp(tmpl);
+        std::string t = (fs::temp_directory_path() / "axcam-output-set-XXXXXX").string();
+        if (!mkdtemp(t.data())) fail_msg("mkdtemp failed");
+        path = t;
     }
     ~TempDir() { fs::remove_all(path); }
     std::string file(const std::string& name) const { return (path / name).string(); }
