@@ -254,6 +254,29 @@ void test_report_nothing_measured(void**)
     assert_true(contains(r, " of 12 view(s) could not be posed for the camera"));
 }
 
+// A coverage ring that lies outside the image has no area to cover: its
+// fraction is null (n/a in summary.txt), not 0 %. A 16 mm lens sees 90 deg
+// in its corners; the camera stated valid to 3000 px reaches far beyond.
+void test_ring_outside_image(void**)
+{
+    assert_int_equal(run("synth --lens fullframe16mm --views 12 --seed 4 -o " + at("ff")).status, 0);
+    assert_int_equal(run("calibrate " + at("ff/observations.json") + " -o " + at("ff.axc")).status, 0);
+    camera_with_rho_max(at("ff.axc"), at("wide.axc"), 3000);
+    const Run r = run("report " + at("wide.axc") + " " + at("ff/observations.json") + " -o " + at("rep_wide"));
+    assert_int_equal(r.status, 0);
+    const json rings = read_json(at("rep_wide/report.json"))["coverage"]["rings"];
+    int outside = 0;
+    for (const json& ring : rings) {
+        if (!ring["area_fraction"].is_null()) continue;
+        ++outside;
+        assert_int_equal(ring["corners"].get<int>(), 0);
+    }
+    assert_true(outside > 0);
+    std::ifstream in(at("rep_wide/summary.txt"));
+    const std::string summary((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    assert_true(summary.find("n/a (the ring lies outside the image)") != std::string::npos);
+}
+
 }  // namespace
 
 int main()
@@ -262,6 +285,7 @@ int main()
         cmocka_unit_test(test_nothing_measured),      cmocka_unit_test(test_evaluate_over_nothing),
         cmocka_unit_test(test_partial_measurement),   cmocka_unit_test(test_empty_statistic_is_null),
         cmocka_unit_test(test_bad_report),            cmocka_unit_test(test_report_nothing_measured),
+        cmocka_unit_test(test_ring_outside_image),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -99,7 +99,8 @@ json coverage_json(const ReportData& d)
         rings.push_back({{"from_deg", r.from_deg},
                          {"to_deg", r.to_deg},
                          {"corners", r.corners},
-                         {"area_fraction", r.cells ? double(r.covered) / r.cells : 0.0}});
+                         // a ring outside the image has no area to cover: null, not 0
+                         {"area_fraction", r.cells ? json(double(r.covered) / r.cells) : json(nullptr)}});
     json sectors = json::array();
     const int S = int(c.sector_corners.size());
     for (int s = 0; s < S; ++s)
@@ -207,7 +208,8 @@ std::string report_summary(const ReportData& d)
          " of " + std::to_string(c.sectors_counted) + " sectors with corners");
     for (const CoverageRing& r : c.rings)
         line("  " + fmt("%3.0f", r.from_deg) + "-" + fmt("%.0f", r.to_deg) + " deg: " + std::to_string(r.corners) +
-             " corners, " + fmt("%.0f", r.cells ? 100.0 * r.covered / r.cells : 0.0) + " % of the area covered");
+             " corners, " + (r.cells ? fmt("%.0f", 100.0 * r.covered / r.cells) + " % of the area covered"
+                                     : std::string("n/a (the ring lies outside the image)")));
     if (d.result && !d.result->projection_uncertainty.empty())
         line("projection uncertainty (1 sigma, from the corners' noise): " +
              format_uncertainty(d.result->projection_uncertainty));
