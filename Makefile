@@ -88,9 +88,9 @@ host-test: $(TEST_BINS)
 # The cross targets are not built with the sanitizers: SAN=1 leaves them to
 # the plain `make test` instead of running the same qemu programs twice.
 ifeq ($(SAN),1)
-test: host-test host-tool-test
+test: host-test host-tool-test hostile-test
 else
-test: host-test host-tool-test cross-test
+test: host-test host-tool-test hostile-test cross-test
 endif
 
 # ---- example (the README's first command) ---------------------------------
@@ -101,6 +101,12 @@ example: $(STATIC_LIB)
 
 # ---- the host tool (C++17, Ceres): host/host.mk ------------------------------
 include host/host.mk
+
+# ---- hostile inputs against every command that reads a file (tests/hostile/README.md);
+# with SAN=1 against the sanitizer build, where any sanitizer report fails a case.
+.PHONY: hostile-test
+hostile-test: $(AXCAM_BIN) $(EMUL_PRELOAD)
+	AXCAM_FAKE_RIG_LIB=$(EMUL_PRELOAD) tests/hostile/run.sh $(AXCAM_BIN)
 
 # ---- demo (the README's first command): the host tool on a simulated session --
 DEMO_DIR := $(BUILD)/demo
@@ -138,9 +144,11 @@ help:
 	@echo "make demo         the host tool: simulate a 185 deg session, calibrate, evaluate"
 	@echo "make test         CMocka suite on the host, then on aarch64 and Cortex-M4F under qemu"
 	@echo "make test SAN=1   the host tests with the host build under ASan+UBSan"
+	@echo "make hostile-test the hostile-input suite (tests/hostile) against the axcam program"
 	@echo "make cross        cross builds + size report + the firmware example on qemu; make cross-test runs the tests"
 	@echo "make bench        benchmarks against OpenCV"
 	@echo "make fuzz         libFuzzer on the parameter-file and map-file loaders (FUZZ_SECONDS=60 each)"
+	@echo "make fuzz-json    libFuzzer on the JSON readers (observations, truth, capture manifest)"
 	@echo "make install PREFIX=/usr DESTDIR=pkg"
 
 -include tools/cross/cross.mk
