@@ -1,15 +1,23 @@
-# tools/fuzz/fuzz.mk — libFuzzer on the parameter-file loader and on the map-file
-# decoder; included by the top Makefile (which defines CORE_SRC).
+# tools/fuzz/fuzz.mk — libFuzzer on the parameter-file loader, on the map-file
+# decoder and on the host tool's JSON readers; included by the top Makefile
+# (which defines CORE_SRC).
 #
 #   make fuzz                  build, then fuzz the parameter file for FUZZ_SECONDS
-#                              (default 60), then the map file (make fuzz-map)
+#                              (default 60), then the map file (make fuzz-map),
+#                              then the JSON readers (make fuzz-json)
 #   make fuzz-map              only the map file: fuzz_map_file for
 #                              FUZZ_MAP_SECONDS (default FUZZ_SECONDS) over
 #                              tools/fuzz/corpus-map/ + build/fuzz/corpus-map/
 #   make fuzz FUZZ_SECONDS=600 FUZZ_FLAGS='-jobs=2 -workers=2'
-#   make fuzz-regress          run the fuzz targets once over tools/fuzz/corpus/
-#                              and tools/fuzz/corpus-map/ (no fuzzing; a quick
-#                              check for CI)
+#   make fuzz-json             only the JSON readers (observations, dense
+#                              correspondences, truth and test points, the capture
+#                              manifest): fuzz_json_readers for FUZZ_JSON_SECONDS
+#                              (default FUZZ_SECONDS) over tools/fuzz/corpus-json/
+#                              + build/fuzz/corpus-json/ (TMPDIR on a tmpfs is faster:
+#                              every input goes through files)
+#   make fuzz-regress          run the fuzz targets once over tools/fuzz/corpus/,
+#                              tools/fuzz/corpus-map/ and tools/fuzz/corpus-json/
+#                              (no fuzzing; a quick check for CI)
 #   make fuzz-merge            fold inputs of the working corpus that add new
 #                              edges (-use_counters=0 keeps the set small) into
 #                              tools/fuzz/corpus/; commit them by hand, keep it
@@ -23,7 +31,8 @@
 # (build/fuzz/seeds/) are copied into the working corpus build/fuzz/corpus/,
 # which accumulates across runs; crashes go to build/fuzz/artifacts/.
 # Reproduce one with:  build/fuzz/fuzz_param_file build/fuzz/artifacts/crash-...
-# (map target: build/fuzz/fuzz_map_file build/fuzz/artifacts-map/crash-...)
+# (map target: build/fuzz/fuzz_map_file build/fuzz/artifacts-map/crash-...;
+# JSON readers: build/fuzz/fuzz_json_readers build/fuzz/artifacts-json/crash-...)
 
 FUZZ_CC       ?= clang-14
 FUZZ_CFLAGS   ?= -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -Iinclude -Itests
@@ -53,9 +62,55 @@ FUZZ_MAP_CORPUS  := $(FUZZ_DIR)/corpus-map
 FUZZ_MAP_SECONDS ?= $(FUZZ_SECONDS)
 FUZZ_MAP_COMMON  := -rss_limit_mb=2048 -max_len=16384
 
-.PHONY: fuzz fuzz-bin fuzz-regress fuzz-merge fuzz-seeds fuzz-map fuzz-map-seeds
+# The JSON readers' target (C++): the host sources of io/ and core/ (what the
+# readers are made of) and the capture session store, compiled with clang++
+# and instrumented like the target; the runtime's C sources with clang.
+# Recursive (=): pkg-config runs only when the target is built.
+FUZZ_CXX           ?= clang++-14
+FUZZ_JSON_FLAGS    ?= -g -O1 -fsanitize=address,undefined -fno-sanitize-recover=all
+FUZZ_JSON_BIN      := $(FUZZ_DIR)/fuzz_json_readers
+FUZZ_JSON_OBJ_DIR  := $(FUZZ_DIR)/json-obj
+FUZZ_JSON_SEEDS    := tools/fuzz/corpus-json
+FUZZ_JSON_CORPUS   := $(FUZZ_DIR)/corpus-json
+FUZZ_JSON_DICT     := tools/fuzz/json.dict
+FUZZ_JSON_SECONDS  ?= $(FUZZ_SECONDS)
+FUZZ_JSON_COMMON   := -rss_limit_mb=2048 -max_len=16384 -timeout=20
+FUZZ_JSON_HOST_SRC := $(sort $(wildcard host/src/io/*.cpp host/src/core/*.cpp)) host/src/capture/session_store.cpp
+FUZZ_JSON_C_SRC    := $(FUZZ_CORE_SRC) $(sort $(wildcard src/hosted/*.c))
+FUZZ_JSON_OBJ      := $(patsubst %,$(FUZZ_JSON_OBJ_DIR)/%.o,$(FUZZ_JSON_HOST_SRC) $(FUZZ_JSON_C_SRC))
+FUZZ_JSON_INCLUDES  = -Iinclude -Ihost/src $(shell pkg-config --cflags eigen3 opencv4 libglog)
+FUZZ_JSON_LIBS      = -lceres $(shell pkg-config --libs libglog) -lgflags \
+                      -lopencv_imgcodecs -lopencv_imgproc -lopencv_core -lpthread -lm
 
-fuzz-bin: $(FUZZ_BIN) $(FUZZ_GEN) $(FUZZ_MAP_BIN) $(FUZZ_MAP_GEN)
+.PHONY: fuzz fuzz-bin fuzz-regress fuzz-merge fuzz-seeds fuzz-map fuzz-map-seeds fuzz-json
+
+fuzz-bin: $(FUZZ_BIN) $(FUZZ_GEN) $(FUZZ_MAP_BIN) $(FUZZ_MAP_GEN) $(FUZZ_JSON_BIN)
+
+$(FUZZ_JSON_OBJ_DIR)/%.cpp.o: %.cpp tools/fuzz/fuzz.mk
+	@mkdir -p $(dir $@)
+	$(FUZZ_CXX) -std=c++17 $(FUZZ_JSON_FLAGS) -fsanitize=fuzzer-no-link $(FUZZ_JSON_INCLUDES) -MMD -MP -c $< -o $@
+
+$(FUZZ_JSON_OBJ_DIR)/%.c.o: %.c tools/fuzz/fuzz.mk
+	@mkdir -p $(dir $@)
+	$(FUZZ_CC) -std=c99 $(FUZZ_JSON_FLAGS) -fsanitize=fuzzer-no-link -Iinclude -MMD -MP -c $< -o $@
+
+-include $(FUZZ_JSON_OBJ:.o=.d)
+
+$(FUZZ_JSON_BIN): tools/fuzz/fuzz_json_readers.cpp $(FUZZ_JSON_OBJ) tools/fuzz/fuzz.mk
+	@mkdir -p $(dir $@)
+	$(FUZZ_CXX) -std=c++17 $(FUZZ_JSON_FLAGS) -fsanitize=fuzzer $(FUZZ_JSON_INCLUDES) $< $(FUZZ_JSON_OBJ) \
+	    $(FUZZ_JSON_LIBS) -o $@
+
+# Recipe of the JSON campaign, shared by `fuzz` (after the map file) and `fuzz-json`.
+define fuzz_json_run
+	@mkdir -p $(FUZZ_JSON_CORPUS) $(FUZZ_DIR)/artifacts-json
+	@cp $(FUZZ_JSON_SEEDS)/* $(FUZZ_JSON_CORPUS)/
+	$(FUZZ_ASAN) $(FUZZ_JSON_BIN) -max_total_time=$(FUZZ_JSON_SECONDS) $(FUZZ_JSON_COMMON) -dict=$(FUZZ_JSON_DICT) \
+	    -artifact_prefix=$(FUZZ_DIR)/artifacts-json/ -print_final_stats=1 $(FUZZ_FLAGS) $(FUZZ_JSON_CORPUS)
+endef
+
+fuzz-json: $(FUZZ_JSON_BIN)
+	$(fuzz_json_run)
 
 $(FUZZ_MAP_BIN): tools/fuzz/fuzz_map_file.c $(FUZZ_CORE_SRC) $(FUZZ_HEADERS) tools/fuzz/fuzz.mk
 	@mkdir -p $(dir $@)
@@ -97,7 +152,7 @@ $(FUZZ_GEN): tools/fuzz/make_corpus.c tests/support/fixtures.c tests/support/fix
 	$(FUZZ_CC) $(FUZZ_GEN_CFLAGS) tools/fuzz/make_corpus.c tests/support/fixtures.c \
 	    $(FUZZ_CORE_SRC) -lm -o $@
 
-fuzz: $(FUZZ_BIN) $(FUZZ_GEN) $(FUZZ_MAP_BIN) $(FUZZ_MAP_GEN)
+fuzz: $(FUZZ_BIN) $(FUZZ_GEN) $(FUZZ_MAP_BIN) $(FUZZ_MAP_GEN) $(FUZZ_JSON_BIN)
 	@mkdir -p $(FUZZ_CORPUS) $(FUZZ_DIR)/seeds $(FUZZ_DIR)/artifacts
 	@$(FUZZ_GEN) $(FUZZ_DIR)/seeds > $(FUZZ_DIR)/seeds.log || \
 	    { cat $(FUZZ_DIR)/seeds.log; echo "warning: make_corpus: seeds with unexpected results (see above)"; }
@@ -106,8 +161,9 @@ fuzz: $(FUZZ_BIN) $(FUZZ_GEN) $(FUZZ_MAP_BIN) $(FUZZ_MAP_GEN)
 	$(FUZZ_ASAN) $(FUZZ_BIN) -max_total_time=$(FUZZ_SECONDS) $(FUZZ_COMMON) -dict=$(FUZZ_DICT) \
 	    -artifact_prefix=$(FUZZ_DIR)/artifacts/ -print_final_stats=1 $(FUZZ_FLAGS) $(FUZZ_CORPUS)
 	$(fuzz_map_run)
+	$(fuzz_json_run)
 
-fuzz-regress: $(FUZZ_BIN) $(FUZZ_MAP_BIN)
+fuzz-regress: $(FUZZ_BIN) $(FUZZ_MAP_BIN) $(FUZZ_JSON_BIN)
 	@files=$$(find $(FUZZ_SEEDS) -type f ! -name '.*' | sort); \
 	if [ -z "$$files" ]; then echo "fuzz-regress: $(FUZZ_SEEDS) is empty"; exit 1; fi; \
 	$(FUZZ_ASAN) $(FUZZ_BIN) $(FUZZ_COMMON) $$files > $(FUZZ_DIR)/regress.log 2>&1 || \
@@ -118,6 +174,11 @@ fuzz-regress: $(FUZZ_BIN) $(FUZZ_MAP_BIN)
 	$(FUZZ_ASAN) $(FUZZ_MAP_BIN) $(FUZZ_MAP_COMMON) $$files > $(FUZZ_DIR)/regress-map.log 2>&1 || \
 	    { cat $(FUZZ_DIR)/regress-map.log; echo "fuzz-regress: map FAILED"; exit 1; }; \
 	echo "fuzz-regress: $$(echo "$$files" | wc -l) map inputs OK"
+	@files=$$(find $(FUZZ_JSON_SEEDS) -type f ! -name '.*' | sort); \
+	if [ -z "$$files" ]; then echo "fuzz-regress: $(FUZZ_JSON_SEEDS) is empty"; exit 1; fi; \
+	$(FUZZ_ASAN) $(FUZZ_JSON_BIN) $(FUZZ_JSON_COMMON) $$files > $(FUZZ_DIR)/regress-json.log 2>&1 || \
+	    { cat $(FUZZ_DIR)/regress-json.log; echo "fuzz-regress: JSON FAILED"; exit 1; }; \
+	echo "fuzz-regress: $$(echo "$$files" | wc -l) JSON inputs OK"
 
 fuzz-merge: $(FUZZ_BIN)
 	@test -d $(FUZZ_CORPUS) || { echo "fuzz-merge: no $(FUZZ_CORPUS); run make fuzz first"; exit 1; }
