@@ -19,6 +19,34 @@ using ojson = nlohmann::ordered_json;
 namespace {
 
 const char* const kManifest = "manifest.json";
+const int kLastSet = 999999999;  // set numbers have at most nine digits: set + 1 never overflows
+
+// j[key], a whole number in lo..hi, or def when j has no key (no def: the key
+// is required). Checked before any conversion: nlohmann's get<int>() of 1e300
+// or of 2.5 is undefined behaviour or a silent truncation.
+int64_t whole(const nlohmann::json& j, const char* key, int64_t lo, int64_t hi, const int64_t* def = nullptr)
+{
+    if (!j.is_object()) throw std::runtime_error(std::string("expected an object, got ") + j.type_name());
+    if (!j.contains(key) && def) return *def;
+    const nlohmann::json& v = j.at(key);
+    const bool in_range = v.is_number_unsigned() ? v.get<uint64_t>() <= uint64_t(hi)
+                          : v.is_number_integer() && v.get<int64_t>() >= lo && v.get<int64_t>() <= hi;
+    if (!in_range)
+        throw std::runtime_error(std::string(key) + ": expected a whole number in " + std::to_string(lo) + ".." +
+                                 std::to_string(hi) + ", got " + v.dump());
+    return v.get<int64_t>();
+}
+
+// read(), its std::runtime_error saying which entry of the manifest it is about.
+template <typename Read>
+auto at_entry(const char* list, size_t i, Read read)
+{
+    try {
+        return read();
+    } catch (const std::runtime_error& e) {
+        throw std::runtime_error(std::string(kManifest) + ": " + list + "[" + std::to_string(i) + "]: " + e.what());
+    }
+}
 
 std::string camera_dir(int camera) { return "cam" + std::to_string(camera); }
 
@@ -42,8 +70,8 @@ SessionCamera camera_from(const nlohmann::json& j)
     c.card = j.value("card", "");
     c.bus_info = j.value("bus_info", "");
     c.format = j.value("format", "");
-    c.width = j.at("width").get<uint32_t>();
-    c.height = j.at("height").get<uint32_t>();
+    c.width = uint32_t(whole(j, "width", 0, UINT32_MAX));
+    c.height = uint32_t(whole(j, "height", 0, UINT32_MAX));
     c.fps = j.value("fps", 0.0);
     return c;
 }
@@ -62,15 +90,17 @@ ojson frame_json(const SavedFrame& f)
                  {"corners", corners}};
 }
 
-SavedFrame frame_from(const nlohmann::json& j)
+// A frame of a session of `cameras` cameras.
+SavedFrame frame_from(const nlohmann::json& j, size_t cameras)
 {
+    const int64_t zero = 0;
     SavedFrame f;
-    f.set = j.at("set").get<int>();
-    f.camera = j.at("camera").get<int>();
+    f.set = int(whole(j, "set", 0, kLastSet));
+    f.camera = int(whole(j, "camera", 0, int64_t(cameras) - 1));
     f.file = j.at("file").get<std::string>();
-    f.sequence = j.value("sequence", 0u);
-    f.timestamp_ns = j.value("timestamp_ns", int64_t(0));
-    f.trigger_ns = j.value("trigger_ns", int64_t(0));
+    f.sequence = uint32_t(whole(j, "sequence", 0, UINT32_MAX, &zero));
+    f.timestamp_ns = whole(j, "timestamp_ns", INT64_MIN, INT64_MAX, &zero);
+    f.trigger_ns = whole(j, "trigger_ns", INT64_MIN, INT64_MAX, &zero);
     f.edge_width_px = j.value("edge_width_px", 0.0);
     for (const auto& c : j.at("corners")) {
         if (!c.is_array() || c.size() != 4) throw std::runtime_error("a corner is not [X, Y, u, v]");
@@ -92,7 +122,7 @@ int highest_file_set(const fs::path& dir, size_t cameras)
         std::error_code ec;
         for (const auto& e : fs::directory_iterator(dir / camera_dir(int(k)), ec)) {
             const std::string stem = e.path().stem().string();
-            if (e.path().extension() == ".png" && !stem.empty() &&
+            if (e.path().extension() == ".png" && !stem.empty() && stem.size() <= 9 &&
                 stem.find_first_not_of("0123456789") == std::string::npos)
                 highest = std::max(highest, std::stoi(stem));
         }
@@ -122,14 +152,18 @@ SessionStore::SessionStore(const std::string& dir, bool resume, const std::strin
                 throw std::runtime_error("the session has " + std::to_string(cams.size()) + " cameras, not " +
                                          std::to_string(cameras.size()));
             for (size_t k = 0; k < cams.size(); ++k) {
-                const SessionCamera c = camera_from(cams[k]);
+                const SessionCamera c = at_entry("cameras", k, [&] { return camera_from(cams[k]); });
                 if (!same_camera(c, cameras[k]))
                     throw std::runtime_error("camera " + std::to_string(k) + " was " + c.device + " at " +
                                              std::to_string(c.width) + "x" + std::to_string(c.height) + ", now " +
                                              cameras[k].device + " at " + std::to_string(cameras[k].width) + "x" +
                                              std::to_string(cameras[k].height));
             }
-            for (const auto& f : j.at("frames")) frames_.push_back(frame_from(f));
+            const auto& frames = j.at("frames");
+            if (!frames.is_array())
+                throw std::runtime_error(std::string(kManifest) + ": frames: expected an array, got " + frames.type_name());
+            for (size_t i = 0; i < frames.size(); ++i)
+                frames_.push_back(at_entry("frames", i, [&] { return frame_from(frames[i], cameras.size()); }));
         } catch (const nlohmann::json::exception& e) {
             throw std::runtime_error(manifest.string() + ": not a capture manifest: " + e.what());
         } catch (const std::runtime_error& e) {
@@ -162,6 +196,7 @@ std::string SessionStore::observations_path(int camera) const
 
 int SessionStore::save(const std::vector<FrameToSave>& frames)
 {
+    if (next_set_ > kLastSet) throw std::runtime_error(dir_ + ": no set number left (the last is 999999999)");
     const int set = next_set_++;  // never reused, even if this save fails
     std::vector<SavedFrame> all = frames_;
     const std::vector<int> level_fast{cv::IMWRITE_PNG_COMPRESSION, 1};  // capture keeps pace; size matters less

@@ -150,11 +150,18 @@ manifest() {  # manifest SET CAMERA WIDTH BOARD
              "trigger_ns": 0, "edge_width_px": 0.0, "corners": [[0, 0, 10, 10]]}]}
 JSON
 }
-for s in good truncated width-string camera-unknown set-max other-board folder; do mkdir -p "$c/capture-$s"; done
+for s in good truncated width-string camera-unknown set-max set-float other-board folder long-name; do
+    mkdir -p "$c/capture-$s"
+done
 manifest 0 0 64 charuco:5x4:0.04 > "$c/capture-good/manifest.json"
 head -c 100 "$c/capture-good/manifest.json" > "$c/capture-truncated/manifest.json"
 manifest 0 0 '"wide"' charuco:5x4:0.04 > "$c/capture-width-string/manifest.json"
 manifest 0 5 64 charuco:5x4:0.04 > "$c/capture-camera-unknown/manifest.json"
 manifest 2147483647 0 64 charuco:5x4:0.04 > "$c/capture-set-max/manifest.json"
+manifest 1e300 0 64 charuco:5x4:0.04 > "$c/capture-set-float/manifest.json"
+# a frame file whose number is no set number (too long for one)
+cp "$c/capture-good/manifest.json" "$c/capture-long-name/"
+mkdir -p "$c/capture-long-name/cam0"
+: > "$c/capture-long-name/cam0/123456789012.png"
 manifest 0 0 64 checkerboard:9x6:0.02 > "$c/capture-other-board/manifest.json"
 mkdir -p "$c/capture-folder/manifest.json"
