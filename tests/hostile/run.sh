@@ -35,15 +35,19 @@ jobs=${HOSTILE_JOBS:-2}
 AXCAM_FAKE_RIG_LIB=$(realpath -m "$AXCAM_FAKE_RIG_LIB")  # the cases run in their own folder
 export AXCAM AXCAM_FAKE_RIG_LIB
 
-# A sanitizer build reserves terabytes of address space (no ulimit -v): its
-# own RSS limit bounds it instead. halt_on_error: the first report ends the
-# run, and every report fails the case whatever its exit code.
+# Memory: ulimit -d (the writable memory a process maps; not -v, which would
+# count reserved address space such as each thread's malloc arena). A
+# sanitizer build maps terabytes of shadow memory: its own RSS limit bounds it
+# instead. halt_on_error: the first report ends the run, and every report
+# fails the case whatever its exit code. A malloc too large for memory returns
+# NULL as in the plain build (allocator_may_return_null; a C++ new still
+# reports "out-of-memory": a size check belongs before it).
 if grep -qaE '__asan_init|__ubsan_handle' "$AXCAM"; then
     sanitized=1
 else
     sanitized=0
 fi
-export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}halt_on_error=1:detect_leaks=1:verify_asan_link_order=0:hard_rss_limit_mb=$mem_mb"
+export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}halt_on_error=1:detect_leaks=1:verify_asan_link_order=0:hard_rss_limit_mb=$mem_mb:allocator_may_return_null=1"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:+$UBSAN_OPTIONS:}halt_on_error=1:print_stacktrace=1"
 sanitizer_report='runtime error: |AddressSanitizer|LeakSanitizer|UndefinedBehaviorSanitizer|ThreadSanitizer'
 
@@ -76,7 +80,7 @@ run_case() {
     local t0=$SECONDS rc
     (
         cd "$out" || exit 99
-        [ "$sanitized" = 1 ] || ulimit -v $((mem_mb * 1024))
+        [ "$sanitized" = 1 ] || ulimit -d $((mem_mb * 1024))
         OUT=$out exec timeout -k 5 "$timeout_s" bash -c "$cmd"
     ) < /dev/null > "$log" 2>&1
     rc=$?
@@ -155,7 +159,7 @@ for k in "${!ids[@]}"; do
         echo "FAIL $where: $result"
         echo "    \$ ${cmds[$k]}"
     fi
-    sed "s|$tmp|\$TMP|g; s/^/    | /" "$tmp/result/$id.log" | head -20
+    sed "s|$tmp|\$TMP|g; s/^/    | /" "$tmp/result/$id.log" | head -$((is_known ? 8 : 20))
 done
 
 if [ -n "${HOSTILE_TIMES:-}" ]; then
