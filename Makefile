@@ -147,7 +147,7 @@ help:
 	@echo "make hostile-test the hostile-input suite (tests/hostile) against the axcam program"
 	@echo "make cross        cross builds + size report + the firmware example on qemu; make cross-test runs the tests"
 	@echo "make bench        benchmarks against OpenCV"
-	@echo "make fuzz         libFuzzer on the parameter-file and map-file loaders (FUZZ_SECONDS=60 each)"
+	@echo "make fuzz         libFuzzer on the parameter-file and map-file loaders and the JSON readers (FUZZ_SECONDS=60 each)"
 	@echo "make fuzz-json    libFuzzer on the JSON readers (observations, truth, capture manifest)"
 	@echo "make install PREFIX=/usr DESTDIR=pkg"
 
