@@ -14,7 +14,10 @@
 #                              manifest): fuzz_json_readers for FUZZ_JSON_SECONDS
 #                              (default FUZZ_SECONDS) over tools/fuzz/corpus-json/
 #                              + build/fuzz/corpus-json/ (TMPDIR on a tmpfs is faster:
-#                              every input goes through files)
+#                              every input goes through files). The seeds are small
+#                              trimmed copies of `axcam synth` files (observations,
+#                              dense, truth with test points) and capture manifests;
+#                              finding-*: inputs of bugs it found, kept as regressions
 #   make fuzz-regress          run the fuzz targets once over tools/fuzz/corpus/,
 #                              tools/fuzz/corpus-map/ and tools/fuzz/corpus-json/
 #                              (no fuzzing; a quick check for CI)
