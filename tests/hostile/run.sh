@@ -2,7 +2,7 @@
 # tests/hostile/run.sh AXCAM_BINARY [CASES.tsv...] — the hostile-input suite
 # (README.md beside this script).
 #
-# Generates every gen/*.sh into one input folder $IN, then runs every case of
+# Generates every gen/AREA.sh into its own input folder $IN, then runs every case of
 # every cases/*.tsv (or only the files given) with a fresh, empty $OUT, a
 # time limit and a memory limit, and checks the exit code, the message
 # (grep -E over stdout+stderr), the post-check and the absence of any
@@ -55,15 +55,19 @@ tmp=$(mktemp -d -t axcam-hostile.XXXXXX) || exit 1
 cleanup() { chmod -R u+rwX "$tmp" 2> /dev/null; rm -rf "$tmp"; }
 trap cleanup EXIT
 trap 'exit 130' INT TERM
-export IN=$tmp/in
-mkdir -p "$IN" "$tmp/out" "$tmp/result"
+# Each area (gen/AREA.sh, cases/AREA.tsv and AREA-known.tsv) has its own
+# input folder $tmp/in/AREA: the areas' names cannot collide.
+mkdir -p "$tmp/in" "$tmp/out" "$tmp/result"
+area_of() { local b; b=$(basename "$1"); b=${b%.sh}; b=${b%.tsv}; echo "${b%-known}"; }
 start=$SECONDS
 
 # ---- the inputs ----------------------------------------------------------------
 generator_failures=0
 for g in "$here"/gen/*.sh; do
     [ -e "$g" ] || continue
-    if ! (cd "$IN" && set -e && source "$g") > "$tmp/gen.log" 2>&1; then
+    IN=$tmp/in/$(area_of "$g")
+    mkdir -p "$IN"
+    if ! (export IN && cd "$IN" && set -e && source "$g") > "$tmp/gen.log" 2>&1; then
         echo "FAIL ${g#"$here"/}: the generator failed:"
         sed 's/^/    /' "$tmp/gen.log" | head -40
         generator_failures=$((generator_failures + 1))
@@ -74,14 +78,14 @@ done
 # run_case ID WHERE EXIT REGEX COMMAND POST: writes result/ID ("ok" or the
 # reasons) and result/ID.log (the output).
 run_case() {
-    local id=$1 where=$2 want=$3 regex=$4 cmd=$5 post=$6
+    local id=$1 where=$2 want=$3 regex=$4 cmd=$5 post=$6 in=$tmp/in/$(area_of "${2%%:*}")
     local out=$tmp/out/$id log=$tmp/result/$id.log res=$tmp/result/$id
     mkdir -p "$out"
     local t0=$SECONDS rc
     (
         cd "$out" || exit 99
         [ "$sanitized" = 1 ] || ulimit -d $((mem_mb * 1024))
-        OUT=$out exec timeout -k 5 "$timeout_s" bash -c "$cmd"
+        OUT=$out IN=$in exec timeout -k 5 "$timeout_s" bash -c "$cmd"
     ) < /dev/null > "$log" 2>&1
     rc=$?
     local why=()
@@ -93,7 +97,7 @@ run_case() {
     grep -Eq -- "$regex" "$log" || why+=("output does not match /$regex/")
     grep -Eq -- "$sanitizer_report" "$log" && why+=("sanitizer report")
     if [ "$post" != "-" ] &&
-        ! (cd "$out" && OUT=$out LOG=$log timeout -k 5 "$timeout_s" bash -c "$post") < /dev/null > /dev/null 2>&1; then
+        ! (cd "$out" && OUT=$out IN=$in LOG=$log timeout -k 5 "$timeout_s" bash -c "$post") < /dev/null > /dev/null 2>&1; then
         why+=("post-check failed: $post")
     fi
     echo "$((SECONDS - t0)) $where" > "$res.time"

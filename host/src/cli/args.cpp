@@ -165,6 +165,8 @@ std::string file_kind(const std::string& path)
     const std::string head(reinterpret_cast<const char*>(b), n);
     // the magics of docs/parameter-file.md and docs/map-file.md, then common formats
     if (!n) return "an empty file";
+    for (const char* magic : {"\x89" "AXC\r\n\x1a\n", "\x89" "AXM\r\n\x1a\n"})
+        if (n < 8 && std::string(magic, n) == head) return "a truncated Axcam file (it ends inside its magic bytes)";
     if (head.rfind("\x89" "AXC\r\n\x1a\n", 0) == 0) return "an Axcam parameter file (.axc)";
     if (head.rfind("\x89" "AXM\r\n\x1a\n", 0) == 0) return "an Axcam map file (.axm)";
     if (head.rfind("\x89PNG", 0) == 0) return "a PNG image";
@@ -199,6 +201,18 @@ void size_option(const Args& a, const std::string& key, unsigned max, unsigned* 
 
 // The runtime reads at most AXC_FILE_MAX_SIZE + 1 bytes, from a device or
 // FIFO too; too many, or a header declaring more, is AXC_E_OVERSIZED.
+// A file that is not a parameter file, named for what it is (file_kind).
+[[noreturn]] static void refuse_other_kind(const std::string& path)
+{
+    const std::string kind = file_kind(path);
+    if (kind.empty()) check_axc(AXC_E_IO, path);  // vanished, or unreadable: errno says why
+    if (kind == "a folder" || kind == "an empty file" || kind.rfind("a truncated", 0) == 0)
+        throw std::runtime_error(path + ": " + kind + ", not an Axcam parameter file");
+    std::string hint;
+    if (kind == "text") hint = " (an OCamCalib calib_results.txt is imported by axcam convert --from ocamcalib)";
+    throw std::runtime_error(path + ": not an Axcam parameter file (bad magic): it is " + kind + hint);
+}
+
 axc_params read_camera(const std::string& path)
 {
     axc_params p;
@@ -209,6 +223,7 @@ axc_params read_camera(const std::string& path)
         throw std::runtime_error(path + ": its header declares more than the " + size_text(AXC_FILE_MAX_SIZE) +
                                  " a camera file (.axc) may be");
     if (err == AXC_E_OVERSIZED) throw_too_large(path, {AXC_FILE_MAX_SIZE, "a camera file (.axc)"});
+    if (err == AXC_E_BAD_MAGIC) refuse_other_kind(path);
     check_axc(err, path);
     axc_model m;
     check_axc(axc_model_init(&m, &p), path);

@@ -32,23 +32,9 @@ const char* const unproject_help =
     "  Reads lines 'u v' and prints the ray 'ox oy oz dx dy dz' (origin in metres,\n"
     "  unit direction), or six nan and the reason.\n";
 
-// read_camera; a file of another kind is named for what it is.
-static axc_params camera_file(const std::string& path)
-{
-    try {
-        return read_camera(path);
-    } catch (const std::runtime_error&) {
-        const std::string kind = file_kind(path);
-        if (kind.empty() || kind == "an Axcam parameter file (.axc)") throw;  // missing, or a damaged .axc: as said
-        std::string hint;
-        if (kind == "text") hint = " (an OCamCalib calib_results.txt is imported by axcam convert --from ocamcalib)";
-        throw std::runtime_error(path + ": not an Axcam parameter file (bad magic): it is " + kind + hint);
-    }
-}
-
 static axc_model model_of(const std::string& path)
 {
-    const axc_params p = camera_file(path);
+    const axc_params p = read_camera(path);
     axc_model m;
     axc_model_init(&m, &p);
     return m;
@@ -118,7 +104,7 @@ static json radial_json(const axc_radial_params& r)
 int cmd_info(const Args& a)
 {
     if (a.positional.size() != 1) throw std::invalid_argument("info: one CAM.axc expected");
-    const axc_params p = camera_file(a.positional[0]);
+    const axc_params p = read_camera(a.positional[0]);
     axc_model m;
     axc_model_init(&m, &p);
     float s, c;

@@ -1,12 +1,12 @@
 # tests/hostile/gen/common.sh — hostile inputs for every axcam command that
 # reads a file (cases/common.tsv). Sourced by tests/hostile/run.sh with $IN
-# (the folder to fill) and $AXCAM set; everything goes to $IN/common.
+# (the folder to fill) and $AXCAM set; its own folder for this area.
 #
 # Valid inputs first, made by axcam itself (a small synthetic session, its
 # camera, a map, Gray-code patterns), then broken copies of them: empty,
 # truncated, bit-flipped, of the wrong kind, malformed JSON and PNG headers.
 
-c=$IN/common
+c=$IN
 mkdir -p "$c"
 
 # ---- valid inputs ----------------------------------------------------------------
