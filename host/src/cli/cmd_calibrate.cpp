@@ -289,6 +289,7 @@ static CalibrationOptions calibration_options(const Args& a)
     o.cost = kind_option(a, "cost", o.cost);
     set_loss(a.get("loss", "none"), o);
     o.outlier_px = a.number("outliers", 0);
+    if (o.outlier_px < 0) throw std::invalid_argument("--outliers expects a residual in pixels, >= 0 (0: none dropped)");
     o.progress = isatty(2);
     o.init = kind_option(a, "method", o.init);
     set_centre(a.get("centre", "image"), o);

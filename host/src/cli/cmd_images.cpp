@@ -106,6 +106,12 @@ int cmd_undistort(const Args& a)
     refuse_same_outputs(a, {"export-map", "output"});
 
     const axc_view v = make_view(o, camera);
+    // 2^28 pixels (16384x16384): its full map is 1.5 GiB, an RGB image 768 MiB;
+    // beyond that the allocation, not the message, would say no.
+    const uint64_t pixels = uint64_t(v.width) * v.height;
+    if (pixels > (uint64_t(1) << 28))
+        throw std::invalid_argument("--size " + std::to_string(v.width) + "x" + std::to_string(v.height) + " is " +
+                                    std::to_string(pixels) + " pixels: at most 268435456 (16384x16384) a view");
     axc_map m;
     std::vector<uint32_t> storage;
     build_map(camera, v, o.map_kind, o.grid_log2, m, storage);

@@ -48,7 +48,7 @@ void parse_size(const std::string& s, const char* opt, double& w, double& h)
     char tail = 0;
     if (std::sscanf(s.c_str(), "%lfx%lf%c", &w, &h, &tail) != 2 || !(w > 0) || !(h > 0) || !std::isfinite(w) ||
         !std::isfinite(h))
-        throw std::invalid_argument(std::string("--") + opt + " expects WxH, got '" + s + "'");
+        throw std::invalid_argument(std::string("--") + opt + " expects WxH in metres, each side a finite number > 0, got '" + s + "'");
 }
 
 std::string screen_json(const PatternSequence& seq, double wm, double hm)
