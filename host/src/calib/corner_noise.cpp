@@ -73,7 +73,12 @@ public:
 
 private:
     long long cell_of(double x) const { return (long long)std::floor(x / cell_); }
-    static long long key(long long gx, long long gy) { return (gx << 32) ^ (long long)(unsigned)(int)gy; }
+    // gx in the high word, gy in the low one; shifted as unsigned (a negative
+    // cell index shifted as signed is undefined).
+    static long long key(long long gx, long long gy)
+    {
+        return (long long)(((unsigned long long)gx << 32) ^ (unsigned long long)(unsigned)(int)gy);
+    }
     const std::vector<Corner>& K_;
     double cell_;
     std::unordered_map<long long, std::vector<size_t>> cells_;
