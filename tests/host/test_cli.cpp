@@ -25,6 +25,7 @@
 #include "vision/board.hpp"
 #include "core/model_math.hpp"
 #include "support/ocamcalib_reference.h"
+#include "support/run_axcam.hpp"
 
 // CMocka last: its macros (fail, ...) clash with the C++ library.
 #include <cstdarg>
@@ -41,23 +42,11 @@ namespace {
 // A folder of this process's own, so that parallel runs cannot collide.
 const std::string dir = "/tmp/axcam-cli-test-" + std::to_string(getpid());
 
-struct Run {
-    int status;
-    std::string out;  // stdout and stderr
-};
-
 Run run(const std::string& args, const std::string& input = "")
 {
     const std::string in = dir + "/stdin.txt";
     std::ofstream(in) << input;
-    const std::string cmd = std::string(AXCAM_BIN) + " " + args + " < " + in + " 2>&1";
-    FILE* p = popen(cmd.c_str(), "r");
-    std::string out;
-    char buf[4096];
-    size_t n;
-    while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-    const int st = pclose(p);
-    return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+    return run_axcam(args, in);
 }
 
 bool contains(const Run& r, const char* s) { return r.out.find(s) != std::string::npos; }

@@ -18,6 +18,8 @@
 #include <thread>
 #include <vector>
 
+#include "support/run_axcam.hpp"
+
 // CMocka last: its macros (fail, ...) clash with the C++ library.
 #include <cstdarg>
 #include <cstddef>
@@ -33,21 +35,7 @@ namespace fs = std::filesystem;
 
 fs::path root;  // this test's folder; a synthetic session in root/s
 
-struct Run {
-    int status;
-    std::string out;  // stdout and stderr
-};
-
-Run run(const std::string& args)
-{
-    const std::string cmd = std::string(AXCAM_BIN) + " " + args + " 2>&1 < /dev/null";
-    FILE* p = popen(cmd.c_str(), "r");
-    std::string out;
-    char buf[4096];
-    for (size_t n; (n = fread(buf, 1, sizeof buf, p)) > 0;) out.append(buf, n);
-    const int st = pclose(p);
-    return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
+Run run(const std::string& args) { return run_axcam(args); }
 
 void expect_in(const Run& r, const std::string& part)
 {

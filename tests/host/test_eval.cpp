@@ -20,6 +20,7 @@
 #include "axcam.h"
 #include "io/json_io.hpp"
 #include "report/eval.hpp"
+#include "support/run_axcam.hpp"
 
 // CMocka last: its macros (fail, ...) clash with the C++ library.
 #include <cstdarg>
@@ -40,22 +41,11 @@ std::string dir;  // this run's own folder (mkdtemp), removed at the end
 
 std::string at(const std::string& name) { return dir + "/" + name; }
 
-struct Run {
-    int status;
-    std::string out;  // stdout and stderr
-};
-
 Run run(const std::string& args)
 {
-    const std::string cmd = std::string(AXCAM_BIN) + " " + args + " < /dev/null 2>&1";
-    FILE* p = popen(cmd.c_str(), "r");
-    std::string out;
-    char buf[4096];
-    size_t n;
-    while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-    const int st = pclose(p);
-    std::printf("$ axcam %s\n%s", args.c_str(), out.c_str());
-    return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+    const Run r = run_axcam(args);
+    std::printf("$ axcam %s\n%s", args.c_str(), r.out.c_str());
+    return r;
 }
 
 bool contains(const Run& r, const std::string& s) { return r.out.find(s) != std::string::npos; }

@@ -19,6 +19,7 @@
 #include "core/rng.hpp"
 #include "io/json_io.hpp"
 #include "sim/synth.hpp"
+#include "support/run_axcam.hpp"
 
 // CMocka last: its macros (fail, ...) clash with the C++ library.
 #include <cstdarg>
@@ -278,22 +279,7 @@ struct TempDir {
     std::string file(const std::string& name) const { return (path / name).string(); }
 };
 
-struct Run {
-    int status;
-    std::string out;  // stdout and stderr
-};
-
-Run run(const std::string& args)
-{
-    const std::string cmd = std::string(AXCAM_BIN) + " " + args + " < /dev/null 2>&1";
-    FILE* p = popen(cmd.c_str(), "r");
-    std::string out;
-    char buf[4096];
-    size_t n;
-    while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-    const int st = pclose(p);
-    return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
+Run run(const std::string& args) { return run_axcam(args); }
 
 bool contains(const Run& r, const std::string& s) { return r.out.find(s) != std::string::npos; }
 
