@@ -44,6 +44,8 @@ extern "C" {
 using namespace axcam;
 namespace fs = std::filesystem;
 
+#include "support/error_of.hpp"
+
 namespace {
 
 // A fresh directory under the system's temporary directory, removed afterwards.
@@ -61,17 +63,6 @@ struct TempDir {
 };
 
 void put(const std::string& path, const std::string& text) { std::ofstream(path, std::ios::binary) << text; }
-
-// The message of the exception f throws ("" if none).
-std::string error_of(const std::function<void()>& f)
-{
-    try {
-        f();
-    } catch (const std::exception& e) {
-        return e.what();
-    }
-    return "";
-}
 
 void expect_error(const std::string& msg, const std::string& part)
 {

@@ -27,6 +27,8 @@ extern "C" {
 #include <cmocka.h>
 }
 
+#include "support/error_of.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -50,16 +52,6 @@ struct TempDir {
 };
 
 void put(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
-
-std::string error_of(const std::function<void()>& f)
-{
-    try {
-        f();
-    } catch (const std::exception& e) {
-        return e.what();
-    }
-    return "";
-}
 
 void expect_in(const std::string& text, const std::string& part)
 {
