@@ -3,6 +3,7 @@
 #include <cctype>
 #include <cerrno>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -153,16 +154,10 @@ bool split_numbers(const std::string& s, char sep, std::vector<double>& out)
     return true;
 }
 
-std::string file_kind(const std::string& path)
+std::string file_kind_of(const std::string& bytes)
 {
-    std::error_code ec;
-    if (std::filesystem::is_directory(path, ec)) return "a folder";
-    std::FILE* f = std::fopen(path.c_str(), "rb");
-    if (!f) return "";
-    unsigned char b[512];
-    const size_t n = std::fread(b, 1, sizeof b, f);
-    std::fclose(f);
-    const std::string head(reinterpret_cast<const char*>(b), n);
+    const std::string head = bytes.substr(0, 512);
+    const size_t n = head.size();
     // the magics of docs/parameter-file.md and docs/map-file.md, then common formats
     if (!n) return "an empty file";
     for (const char* magic : {"\x89" "AXC\r\n\x1a\n", "\x89" "AXM\r\n\x1a\n"})
@@ -199,31 +194,53 @@ void size_option(const Args& a, const std::string& key, unsigned max, unsigned* 
     *h = unsigned(sh);
 }
 
-// The runtime reads at most AXC_FILE_MAX_SIZE + 1 bytes, from a device or
-// FIFO too; too many, or a header declaring more, is AXC_E_OVERSIZED.
-// A file that is not a parameter file, named for what it is (file_kind).
-[[noreturn]] static void refuse_other_kind(const std::string& path)
+// A file that is not a parameter file, named for what it is (file_kind_of).
+[[noreturn]] static void refuse_other_kind(const std::string& path, const std::string& head)
 {
-    const std::string kind = file_kind(path);
-    if (kind.empty()) check_axc(AXC_E_IO, path);  // vanished, or unreadable: errno says why
-    if (kind == "a folder" || kind == "an empty file" || kind.rfind("a truncated", 0) == 0)
+    const std::string kind = file_kind_of(head);
+    if (kind == "an empty file" || kind.rfind("a truncated", 0) == 0)
         throw std::runtime_error(path + ": " + kind + ", not an Axcam parameter file");
     std::string hint;
     if (kind == "text") hint = " (an OCamCalib calib_results.txt is imported by axcam convert --from ocamcalib)";
     throw std::runtime_error(path + ": not an Axcam parameter file (bad magic): it is " + kind + hint);
 }
 
+// The file is opened and read once: a FIFO or a device (/dev/zero, a pipe
+// fed by `yes`) cannot be read a second time to say what it holds. At most
+// AXC_FILE_MAX_SIZE bytes are taken; the first ones are looked at before the
+// rest is read, so that an endless stream of text is named as text.
 axc_params read_camera(const std::string& path)
 {
+    // What the file is comes before its size: a 2 MiB map file (.axm) is
+    // named as one, not as too large. So the cap is applied here, not by the
+    // reader (which refuses a large regular file before reading it).
+    const ReadLimit limit{AXC_FILE_MAX_SIZE, "a camera file (.axc)"};
+    std::string bytes;
+    {
+        FileReader in(path, {UINT64_MAX - 1, limit.what});
+        char buf[4096];
+        auto take = [&](size_t upto) {
+            while (bytes.size() < upto)
+                if (const size_t n = in.read(buf, std::min(sizeof buf, upto - bytes.size())))
+                    bytes.append(buf, n);
+                else
+                    return;
+        };
+        const size_t magic = 8;  // docs/parameter-file.md
+        take(magic);
+        // an empty file, or one ending inside the magic, is the runtime's "file truncated"
+        if (bytes.compare(0, magic, std::string("\x89" "AXC\r\n\x1a\n", bytes.size())) != 0) {
+            take(512);
+            refuse_other_kind(path, bytes);
+        }
+        take(size_t(limit.bytes) + 1);
+        if (bytes.size() > limit.bytes) throw_too_large(path, limit);
+    }
     axc_params p;
-    const int err = axc_params_read_file(&p, path.c_str());
-    std::error_code ec;
-    if (err == AXC_E_OVERSIZED && std::filesystem::is_regular_file(path, ec) &&
-        std::filesystem::file_size(path, ec) <= AXC_FILE_MAX_SIZE)
+    const int err = axc_params_decode(&p, bytes.data(), bytes.size());
+    if (err == AXC_E_OVERSIZED)
         throw std::runtime_error(path + ": its header declares more than the " + size_text(AXC_FILE_MAX_SIZE) +
                                  " a camera file (.axc) may be");
-    if (err == AXC_E_OVERSIZED) throw_too_large(path, {AXC_FILE_MAX_SIZE, "a camera file (.axc)"});
-    if (err == AXC_E_BAD_MAGIC) refuse_other_kind(path);
     check_axc(err, path);
     axc_model m;
     check_axc(axc_model_init(&m, &p), path);

@@ -89,11 +89,12 @@ struct Command;
 // verbosity; an option given twice keeps its last value (as getopt's tools do).
 Args parse(int argc, char** argv, const Command& c);
 
-// What the file is, from its first bytes, for messages: "an Axcam parameter
-// file (.axc)", "an Axcam map file (.axm)", "a PNG image", "a JPEG image",
-// "JSON text", "text", "binary data", "an empty file", "a folder"; "" when
-// it cannot be opened.
-std::string file_kind(const std::string& path);
+// What a file is, from its first bytes (the first 512 are looked at), for
+// messages: "an Axcam parameter file (.axc)", "an Axcam map file (.axm)", "a
+// PNG image", "a JPEG image", "JSON text", "text", "binary data", "an empty
+// file". From bytes already read, never by opening the file again: a FIFO or
+// device gives its bytes once.
+std::string file_kind_of(const std::string& bytes);
 
 // --key WxH in pixels, each side 1..max; std::invalid_argument naming the
 // option otherwise (malformed, or too large with the limit).

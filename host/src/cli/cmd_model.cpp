@@ -159,7 +159,7 @@ int cmd_convert(const Args& a)
     const std::string& path = a.positional[0];
     // 1 MiB: calib_results.txt is a few hundred bytes; /dev/zero stops there.
     const std::string text = read_file(path, {1 << 20, "an OCamCalib calib_results.txt"});
-    const std::string kind = file_kind(path);
+    const std::string kind = file_kind_of(text);
     if (kind != "text") throw std::runtime_error(path + ": not an OCamCalib calib_results.txt: it is " + kind);
     if (!starts_with_number(text))
         throw std::runtime_error(path + ": not an OCamCalib calib_results.txt: it does not begin (after its # "
