@@ -117,6 +117,9 @@ AXC_API const char *axc_version_string(void);
 #define AXC_E_BAD_IMAGE_SIZE  (-14) /* width or height 0 or above AXC_MAX_IMAGE_SIZE */
 #define AXC_E_NONFINITE_PARAM (-15) /* NaN or infinity in a parameter */
 #define AXC_E_PARAM_RANGE     (-16) /* finite, but does not fit a float */
+#define AXC_E_BAD_POSE        (-17) /* rig pose: rotation not orthonormal with
+                                       determinant +1 (to 1e-6), or |translation|
+                                       above AXC_MAX_SHIFT */
 /* parameter file */
 #define AXC_E_TRUNCATED       (-20) /* buffer shorter than the header or the declared length */
 #define AXC_E_BAD_MAGIC       (-21) /* not an Axcam parameter file */
@@ -175,6 +178,13 @@ typedef struct axc_radial_params {
     double   value[AXC_RADIAL_MAX_VALUES];
 } axc_radial_params;
 
+/* Camera -> rig: X_rig = rotation * X_camera + translation (rotation
+   row-major, translation in metres). See "Rigs" below. */
+typedef struct axc_rig_pose {
+    double   rotation[9];
+    double   translation[3];
+} axc_rig_pose;
+
 typedef struct axc_params {
     uint32_t image_width;   /* pixels, 1..AXC_MAX_IMAGE_SIZE */
     uint32_t image_height;
@@ -187,6 +197,11 @@ typedef struct axc_params {
     double   rho_max;       /* image circle radius in the ideal plane, px */
     axc_radial_params distortion;      /* f(rho) */
     axc_radial_params viewpoint_shift; /* g(rho); kind AXC_RADIAL_ZERO if central */
+    /* The camera's place in a rig ("Rigs" below): has_pose 0 means no pose (the
+       file has no RIG_POSE record) and the rig frame is the camera's own. */
+    int32_t  has_pose;
+    uint32_t rig_index;     /* the camera's index in its rig description */
+    axc_rig_pose pose;      /* camera -> rig */
 } axc_params;
 
 /* Sets an identity sensor, centre (cx, cy), g == 0 and an empty polynomial f;
@@ -226,6 +241,10 @@ typedef struct axc_model {
     float    valid_distortion;  /* f(rho_valid), px */
     float    valid_shift;       /* g(rho_valid), m */
     float    axis_shift;        /* g(0), m */
+    int32_t  has_pose;          /* as in axc_params; without a pose rotation = I, */
+    uint32_t rig_index;         /* translation = 0 (the rig frame is the camera's) */
+    float    rotation[9];       /* camera -> rig, row-major */
+    float    translation[3];    /* m */
 
     /* ---- Private: the projection solver's state. Not part of the API: do
        not use these members; their meaning may change in any release. ---- */
@@ -270,6 +289,45 @@ AXC_API int axc_unproject(const axc_model *model, const float pixel[2],
    between the optical axis and a ray, from the valid radius. */
 AXC_API int axc_field_of_view(const axc_model *model, float *sin_max,
                               float *cos_max);
+
+/* ---- Rigs: several cameras in one frame (docs/rig.md) ------------------- */
+/* A rig is a set of cameras fixed to each other. Each camera's parameter
+   file may carry its pose in the rig frame (an optional RIG_POSE record,
+   format 1.1): camera -> rig, X_rig = R X_camera + t. The rig frame is one
+   camera's frame (by default the first's: R = I, t = 0). A non-central
+   camera's ray starts at (0, 0, g(rho)) in its own frame, so in the rig frame
+   its origin is R (0, 0, g) + t: rays of a rig never share a centre.
+   Without a pose (has_pose 0) these calls are the single-camera ones. */
+
+/* Point in the rig frame (metres) -> pixel of this camera: X_camera =
+   R^T (X_rig - t), then axc_project(). jacobian: NULL, or 6 floats receiving
+   d(u,v)/d(X_rig) row-major. Error codes as axc_project(). */
+AXC_API int axc_project_rig(const axc_model *model, const float point[3],
+                            float pixel[2], float jacobian[6]);
+
+/* Pixel -> ray in the rig frame: origin R o + t (metres) and unit direction
+   R d, from axc_unproject()'s (o, d). origin may be NULL. Error codes as
+   axc_unproject(). */
+AXC_API int axc_unproject_rig(const axc_model *model, const float pixel[2],
+                              float origin[3], float direction[3]);
+
+/* Triangulation flags (axc_triangulate's *flags, or-ed). */
+#define AXC_TRIANGULATION_NEAR_PARALLEL 1u /* no two rays more than
+                                              AXC_TRIANGULATION_MIN_ANGLE apart:
+                                              depth along them is poorly known */
+#define AXC_TRIANGULATION_BEHIND        2u /* the point lies behind the origin
+                                              of at least one ray */
+#define AXC_TRIANGULATION_MIN_ANGLE_SIN 0.01f /* about 0.57 degrees */
+
+/* The point closest to count >= 2 lines origin_i + s direction_i (least
+   squares of the perpendicular distances; directions of any length > 0).
+   Rays of non-central cameras have distinct origins: triangulate from them,
+   never from camera centres. flags may be NULL. Returns AXC_E_ARGUMENT
+   (count < 2, null pointer), AXC_E_NONFINITE_INPUT, AXC_E_DEGENERATE (a zero
+   direction, or all lines parallel: no single closest point). */
+AXC_API int axc_triangulate(const float origins[][3],
+                            const float directions[][3], size_t count,
+                            float point[3], uint32_t *flags);
 
 /* ---- Parameter file (see docs/parameter-file.md) ---------------------- */
 /* Bytes axc_params_encode() writes for these parameters (0 if invalid). */

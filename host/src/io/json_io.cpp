@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "io/file_reader.hpp"
+#include "io/json_doc.hpp"
 #include "io/json_reader.hpp"
 #include "io/observations_reader.hpp"
 
@@ -19,7 +20,6 @@ namespace axcam {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-using ojson = nlohmann::ordered_json;  // keeps the documented field order
 
 // ---- reading --------------------------------------------------------------------
 
@@ -32,84 +32,6 @@ namespace {
 constexpr ReadLimit kTextLimit = {uint64_t(1) << 30, "a text file"};
 constexpr ReadLimit kTruthLimit = {uint64_t(64) << 20, "a truth file"};
 constexpr ReadLimit kTestPointsLimit = {uint64_t(64) << 20, "a test points file"};
-
-// Checked access to a parsed document; every error names file and field.
-class Doc {
-public:
-    Doc(std::string file, const ReadLimit& limit) : file_(std::move(file)), root_(parse_json_file(file_, limit))
-    {
-        if (!root_.is_object()) fail("", "expected a JSON object at the top level");
-    }
-    const json& root() const { return root_; }
-
-    [[noreturn]] void fail(const std::string& where, const std::string& what) const
-    {
-        throw std::runtime_error(file_ + ": " + (where.empty() ? "" : where + ": ") + what);
-    }
-    const json& field(const json& obj, const std::string& where, const char* key) const
-    {
-        if (!obj.is_object()) fail(where, std::string("expected an object, got ") + obj.type_name());
-        const auto it = obj.find(key);
-        if (it == obj.end()) fail(where, std::string("missing field \"") + key + "\"");
-        return *it;
-    }
-    static std::string at(const std::string& where, const char* key)
-    {
-        return where.empty() ? key : where + "." + key;
-    }
-    static std::string at(const std::string& where, size_t i) { return where + "[" + std::to_string(i) + "]"; }
-
-    double number(const json& v, const std::string& where) const
-    {
-        if (!v.is_number()) fail(where, std::string("expected a number, got ") + v.type_name());
-        const double d = v.get<double>();
-        if (!std::isfinite(d)) fail(where, "not a finite number");
-        return d;
-    }
-    double number(const json& obj, const std::string& where, const char* key) const
-    {
-        return number(field(obj, where, key), at(where, key));
-    }
-    int positive_int(const json& obj, const std::string& where, const char* key) const
-    {
-        const double d = number(obj, where, key);
-        if (!(d >= 1 && d <= 1e6 && d == std::floor(d)))
-            fail(at(where, key), "expected a positive integer (at most 1000000)");
-        return int(d);
-    }
-    bool boolean(const json& obj, const std::string& where, const char* key) const
-    {
-        const json& v = field(obj, where, key);
-        if (!v.is_boolean()) fail(at(where, key), std::string("expected true or false, got ") + v.type_name());
-        return v.get<bool>();
-    }
-    std::string str(const json& obj, const std::string& where, const char* key) const
-    {
-        const json& v = field(obj, where, key);
-        if (!v.is_string()) fail(at(where, key), std::string("expected a string, got ") + v.type_name());
-        return v.get<std::string>();
-    }
-    const json& array(const json& obj, const std::string& where, const char* key) const
-    {
-        const json& v = field(obj, where, key);
-        if (!v.is_array()) fail(at(where, key), std::string("expected an array, got ") + v.type_name());
-        return v;
-    }
-    // An array of finite numbers; n > 0 demands exactly n of them.
-    std::vector<double> numbers(const json& obj, const std::string& where, const char* key, size_t n = 0) const
-    {
-        const json& a = array(obj, where, key);
-        if (n && a.size() != n)
-            fail(at(where, key), "expected " + std::to_string(n) + " numbers, got " + std::to_string(a.size()));
-        std::vector<double> out;
-        for (size_t i = 0; i < a.size(); ++i) out.push_back(number(a[i], at(at(where, key), i)));
-        return out;
-    }
-
-private:
-    std::string file_;
-    json root_;
-};
 
 }  // namespace
 
@@ -141,17 +63,7 @@ Truth read_truth(const std::string& dir)
         const json& views = d.array(d.root(), "", "views");
         for (size_t i = 0; i < views.size(); ++i) {
             const std::string w = Doc::at("views", i);
-            const std::vector<double> R = d.numbers(views[i], w, "R", 9), tr = d.numbers(views[i], w, "t", 3);
-            Pose p;
-            std::copy(R.begin(), R.end(), p.R.begin());
-            std::copy(tr.begin(), tr.end(), p.t.begin());
-            // R R^T = I: a pose that is not a rotation would silently skew every check
-            for (int a = 0; a < 3; ++a)
-                for (int b = 0; b < 3; ++b) {
-                    double s = 0;
-                    for (int k = 0; k < 3; ++k) s += R[3 * a + k] * R[3 * b + k];
-                    if (std::fabs(s - (a == b)) > 1e-9) d.fail(Doc::at(w, "R"), "not a rotation matrix");
-                }
+            const Pose p = read_pose(d, views[i], w);
             t.view_names.push_back(d.str(views[i], w, "name"));
             t.poses.push_back(p);
         }
@@ -161,9 +73,7 @@ Truth read_truth(const std::string& dir)
                 const std::string w = Doc::at("heldout_views", i);
                 HeldOutView h;
                 h.name = d.str(held[i], w, "name");
-                const std::vector<double> R = d.numbers(held[i], w, "R", 9), tr = d.numbers(held[i], w, "t", 3);
-                std::copy(R.begin(), R.end(), h.pose.R.begin());
-                std::copy(tr.begin(), tr.end(), h.pose.t.begin());
+                h.pose = read_pose(d, held[i], w);
                 const json& corners = d.array(held[i], w, "corners");
                 for (size_t k = 0; k < corners.size(); ++k) {
                     const std::string wc = Doc::at(Doc::at(w, "corners"), k);
@@ -204,71 +114,6 @@ Truth read_truth(const std::string& dir)
 }
 
 // ---- writing --------------------------------------------------------------------
-
-namespace {
-
-double finite(double v, const char* what)
-{
-    if (!std::isfinite(v)) throw std::invalid_argument(std::string("cannot write non-finite ") + what);
-    return v;
-}
-
-template <class Seq>
-ojson finite_array(const Seq& values, const char* what)
-{
-    ojson a = ojson::array();
-    for (double v : values) a.push_back(finite(v, what));
-    return a;
-}
-
-bool is_flat(const ojson& j)
-{
-    for (const auto& c : j)
-        if (c.is_structured()) return false;
-    return true;
-}
-
-// Pretty-printing that keeps containers of plain values on one line: one
-// corner, pose or test point per line instead of one number per line.
-// Numbers come from nlohmann, which prints the shortest round-trip form.
-void format(const ojson& j, int indent, std::string& out)
-{
-    if (!j.is_structured() || j.empty()) {
-        out += j.dump();
-        return;
-    }
-    const bool obj = j.is_object(), flat = is_flat(j);
-    const std::string pad(indent + 2, ' ');
-    out += obj ? '{' : '[';
-    bool first = true;
-    for (auto it = j.begin(); it != j.end(); ++it) {
-        out += first ? "" : ",";
-        out += flat ? (first ? "" : " ") : "\n" + pad;
-        if (obj) out += ojson(it.key()).dump() + ": ";
-        format(it.value(), indent + 2, out);
-        first = false;
-    }
-    if (!flat) out += "\n" + std::string(indent, ' ');
-    out += obj ? '}' : ']';
-}
-
-std::string to_text(const ojson& j)
-{
-    std::string s;
-    format(j, 0, s);
-    return s + "\n";
-}
-
-ojson named_pose_json(const Pose& p, const std::string& name)
-{
-    ojson v;
-    v["name"] = name;
-    v["R"] = finite_array(p.R, "rotation");
-    v["t"] = finite_array(p.t, "translation");
-    return v;
-}
-
-}  // namespace
 
 std::string observations_text(const Observations& o)
 {
