@@ -28,6 +28,7 @@ const char *axc_strerror(int code)
     case AXC_E_BAD_IMAGE_SIZE: return "image width or height is 0 or too large";
     case AXC_E_NONFINITE_PARAM: return "a parameter is NaN or infinite";
     case AXC_E_PARAM_RANGE: return "a parameter does not fit in a float";
+    case AXC_E_BAD_POSE: return "rig pose: the rotation is not a rotation, or the translation is too long";
     case AXC_E_TRUNCATED: return "file truncated";
     case AXC_E_BAD_MAGIC: return "not the kind of Axcam file expected (.axc parameters or .axm map; bad magic)";
     case AXC_E_VERSION: return "file format version not supported";

@@ -16,6 +16,10 @@
      (axc__angle_coordinate), the solver's starting guess; guess_step_inverse
      = 1 / guess_step. */
 
+/* The rig pose of the parameters into the model (rig.c): identity without
+   one; AXC_E_BAD_POSE for a rotation that is not one or a far translation. */
+int axc__init_pose(axc_model *m, const axc_params *p);
+
 /* Value of a radial function at rho and, if deriv is not NULL, d/d rho. */
 float axc__radial_eval(const axc_radial *r, float rho, float *deriv);
 

@@ -153,6 +153,7 @@ static int build_model(axc_model *m, const axc_params *params)
     m->image_height = params->image_height;
 
     int err = init_sensor(m, params);
+    if (!err) err = axc__init_pose(m, params);
     if (!err) err = axc__f64_to_f32(params->rho_ref, &m->rho_ref);
     if (!err) err = axc__f64_to_f32(params->rho_max, &rho_max);
     if (err) return err;

@@ -70,6 +70,13 @@ static int decode_record(axc_params *out, uint32_t type, const unsigned char *b,
     }
     case REC_DISTORTION: return decode_radial(&out->distortion, b, n);
     case REC_VIEWPOINT_SHIFT: return decode_radial(&out->viewpoint_shift, b, n);
+    case REC_RIG_POSE: {
+        if (n != RIG_POSE_BODY || axc__get_u32(b + 4) != 0u) return AXC_E_BAD_RECORD;
+        out->has_pose = 1;
+        out->rig_index = axc__get_u32(b);
+        int err = get_f64s(b + 8, out->pose.rotation, 9);
+        return err ? err : get_f64s(b + 80, out->pose.translation, 3);
+    }
     default: return AXC_E_UNKNOWN_RECORD;
     }
 }

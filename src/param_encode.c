@@ -50,13 +50,14 @@ size_t axc_params_encoded_size(const axc_params *p)
     if (f == 0 || g == 0) return 0;
     return HEADER_SIZE + (RECORD_HEADER_SIZE + IMAGE_BODY) + (RECORD_HEADER_SIZE + SENSOR_BODY) +
            (RECORD_HEADER_SIZE + RADII_BODY) + (RECORD_HEADER_SIZE + f) +
-           (has_shift_record(p) ? RECORD_HEADER_SIZE + g : 0) + CRC_SIZE;
+           (has_shift_record(p) ? RECORD_HEADER_SIZE + g : 0) +
+           (p->has_pose ? RECORD_HEADER_SIZE + RIG_POSE_BODY : 0) + CRC_SIZE;
 }
 
 static unsigned char *record(unsigned char *p, uint32_t type, size_t body)
 {
     axc__put_u16(p, type);
-    axc__put_u16(p + 2, 0);
+    axc__put_u16(p + 2, type == REC_RIG_POSE ? FLAG_OPTIONAL : 0u); /* 1.0 readers skip it */
     axc__put_u32(p + 4, (uint32_t)body);
     return p + RECORD_HEADER_SIZE;
 }
@@ -74,7 +75,7 @@ int axc_params_encode(const axc_params *params, void *buf, size_t capacity, size
     unsigned char *p = (unsigned char *)buf, *q = p + HEADER_SIZE;
     memcpy(p, axc__magic, sizeof axc__magic);
     axc__put_u16(p + 8, FORMAT_MAJOR);
-    axc__put_u16(p + 10, FORMAT_MINOR);
+    axc__put_u16(p + 10, params->has_pose ? FORMAT_MINOR_POSE : FORMAT_MINOR);
     axc__put_u32(p + 12, (uint32_t)size);
     q = record(q, REC_IMAGE, IMAGE_BODY);
     axc__put_u32(q, params->image_width);
@@ -95,6 +96,14 @@ int axc_params_encode(const axc_params *params, void *buf, size_t capacity, size
     if (has_shift_record(params)) {
         q = record(q, REC_VIEWPOINT_SHIFT, radial_body_size(&params->viewpoint_shift));
         q = encode_radial(q, &params->viewpoint_shift);
+    }
+    if (params->has_pose) {
+        q = record(q, REC_RIG_POSE, RIG_POSE_BODY);
+        axc__put_u32(q, params->rig_index);
+        axc__put_u32(q + 4, 0);
+        q += 8;
+        for (int i = 0; i < 9; ++i) { put_f64(q, params->pose.rotation[i]); q += 8; }
+        for (int i = 0; i < 3; ++i) { put_f64(q, params->pose.translation[i]); q += 8; }
     }
     axc__put_u32(q, axc_crc32(0, p, size - CRC_SIZE));
     if (size_out) *size_out = size;
