@@ -24,7 +24,7 @@ static void test_version_and_errors(void **state)
     const int codes[] = {AXC_OK, AXC_E_ARGUMENT, AXC_E_NONFINITE_INPUT, AXC_E_OUT_OF_FOV,
                          AXC_E_DEGENERATE, AXC_E_BUFFER_TOO_SMALL, AXC_E_RESULT_RANGE, AXC_E_BAD_SENSOR,
                          AXC_E_BAD_RADIAL, AXC_E_BAD_DISTORTION, AXC_E_BAD_RADIUS,
-                         AXC_E_BAD_IMAGE_SIZE, AXC_E_NONFINITE_PARAM, AXC_E_PARAM_RANGE,
+                         AXC_E_BAD_IMAGE_SIZE, AXC_E_NONFINITE_PARAM, AXC_E_PARAM_RANGE, AXC_E_BAD_POSE,
                          AXC_E_TRUNCATED, AXC_E_BAD_MAGIC, AXC_E_VERSION, AXC_E_OVERSIZED,
                          AXC_E_TRAILING_DATA, AXC_E_CRC, AXC_E_BAD_RECORD,
                          AXC_E_UNKNOWN_RECORD, AXC_E_DUPLICATE_RECORD,
@@ -43,13 +43,17 @@ static void test_version_and_errors(void **state)
 static void test_abi_layout(void **state)
 {
     (void)state;
-    assert_int_equal(sizeof(axc_params), 1168);
-    assert_int_equal(sizeof(axc_model), 908);
+    assert_int_equal(sizeof(axc_params), 1272);
+    assert_int_equal(sizeof(axc_model), 964);
+    assert_int_equal(sizeof(axc_rig_pose), 96);
+    assert_int_equal(offsetof(axc_params, has_pose), 1168);
+    assert_int_equal(offsetof(axc_params, pose), 1176);
+    assert_int_equal(offsetof(axc_model, rotation), 92);
     assert_int_equal(sizeof(axc_radial_params), 536);
     assert_int_equal(offsetof(axc_params, centre), 16);
     assert_int_equal(offsetof(axc_params, distortion), 96);
     assert_int_equal(offsetof(axc_model, rho_valid), 68);
-    assert_int_equal(offsetof(axc_model, guess_rho), 652);
+    assert_int_equal(offsetof(axc_model, guess_rho), 708);
 }
 
 static void test_f64_to_f32_matches_cast(void **state)
