@@ -29,6 +29,7 @@ extern "C" {
 #include <cmocka.h>
 }
 
+#include "support/temp_dir.hpp"
 #include "axcam.h"
 #include "axcam_map.h"
 #include "capture/session_store.hpp"
@@ -48,19 +49,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// A fresh directory under the system's temporary directory, removed afterwards.
-struct TempDir {
-    fs::path path;
-    TempDir()
-    {
-        std::string t = (fs::temp_directory_path() / "axcam_json_XXXXXX").string();
-        if (!mkdtemp(t.data())) fail_msg("mkdtemp failed");
-        path = t;
-    }
-    ~TempDir() { fs::remove_all(path); }
-    std::string file(const std::string& name) const { return (path / name).string(); }
-    size_t entries() const { return size_t(std::distance(fs::directory_iterator(path), fs::directory_iterator())); }
-};
 
 void put(const std::string& path, const std::string& text) { std::ofstream(path, std::ios::binary) << text; }
 

@@ -25,6 +25,8 @@
 #include <cstdint>
 extern "C" {
 #include <cmocka.h>
+
+#include "support/temp_dir.hpp"
 }
 
 #include "support/error_of.hpp"
@@ -34,22 +36,6 @@ namespace {
 namespace fs = std::filesystem;
 using namespace axcam;
 
-struct TempDir {
-    fs::path path;
-    TempDir()
-    {
-        std::string t = (fs::temp_directory_path() / "axcam-output-set-XXXXXX").string();
-        if (!mkdtemp(t.data())) fail_msg("mkdtemp failed");
-        path = t;
-    }
-    ~TempDir() { fs::remove_all(path); }
-    std::string file(const std::string& name) const { return (path / name).string(); }
-    // Every entry below the folder, recursively.
-    size_t entries() const
-    {
-        return size_t(std::distance(fs::recursive_directory_iterator(path), fs::recursive_directory_iterator()));
-    }
-};
 
 void put(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
 
@@ -67,11 +53,11 @@ void test_nothing_before_commit(void**)
     set.add(dir.file("old.json"), "new\n");
     assert_false(fs::exists(dir.file("new/cam.axc")));
     assert_string_equal(read_text_file(dir.file("old.json")).c_str(), "old\n");
-    assert_int_equal(dir.entries(), 4);  // new/, its temporary, old.json, its temporary
+    assert_int_equal(dir.entries_below(), 4);  // new/, its temporary, old.json, its temporary
     set.commit();
     assert_string_equal(read_text_file(dir.file("new/cam.axc")).c_str(), "camera");
     assert_string_equal(read_text_file(dir.file("old.json")).c_str(), "new\n");
-    assert_int_equal(dir.entries(), 3);  // no temporary left
+    assert_int_equal(dir.entries_below(), 3);  // no temporary left
 }
 
 void test_discarded_without_commit(void**)
@@ -85,7 +71,7 @@ void test_discarded_without_commit(void**)
         set.add(dir.file("old.json"), "new\n");
     }
     assert_string_equal(read_text_file(dir.file("old.json")).c_str(), "old\n");
-    assert_int_equal(dir.entries(), 1);  // the folders made for the files went with them
+    assert_int_equal(dir.entries_below(), 1);  // the folders made for the files went with them
 }
 
 // A file that cannot be staged: the message names it and the cause; what
@@ -143,7 +129,7 @@ void test_device_first(void**)
     expect_in(msg, full);
     expect_in(msg, std::strerror(ENOSPC));
     assert_string_equal(read_text_file(dir.file("cam.axc")).c_str(), "old");
-    assert_int_equal(dir.entries(), 2);  // the temporary went at the failure
+    assert_int_equal(dir.entries_below(), 2);  // the temporary went at the failure
 }
 
 }  // namespace

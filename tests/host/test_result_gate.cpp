@@ -28,6 +28,8 @@
 #include <cstdint>
 extern "C" {
 #include <cmocka.h>
+
+#include "support/temp_dir.hpp"
 }
 #include "support/host_asserts.hpp"
 
@@ -267,17 +269,6 @@ void test_used_observations(void**)
 
 // ---- axcam calibrate ----------------------------------------------------------------
 
-struct TempDir {
-    fs::path path;
-    TempDir()
-    {
-        std::string t = (fs::temp_directory_path() / "axcam_gate_XXXXXX").string();
-        if (!mkdtemp(t.data())) fail_msg("mkdtemp failed");
-        path = t;
-    }
-    ~TempDir() { fs::remove_all(path); }
-    std::string file(const std::string& name) const { return (path / name).string(); }
-};
 
 Run run(const std::string& args) { return run_axcam(args); }
 

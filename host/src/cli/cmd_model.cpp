@@ -23,14 +23,18 @@
 namespace axcam::cli {
 
 const char* const project_help =
-    "usage: axcam project CAM.axc < points\n"
+    "usage: axcam project CAM.axc [--rig] < points\n"
     "  Reads lines 'X Y Z' (camera frame: x right, y down, z forward, metres) and\n"
-    "  prints 'u v', or 'nan nan REASON' for points the model cannot project.\n";
+    "  prints 'u v', or 'nan nan REASON' for points the model cannot project.\n"
+    "  --rig  the points are in the rig frame (the camera's pose in its rig, from\n"
+    "         the file's RIG_POSE record; docs/rig.md)\n";
 
 const char* const unproject_help =
-    "usage: axcam unproject CAM.axc < pixels\n"
+    "usage: axcam unproject CAM.axc [--rig] < pixels\n"
     "  Reads lines 'u v' and prints the ray 'ox oy oz dx dy dz' (origin in metres,\n"
-    "  unit direction), or six nan and the reason.\n";
+    "  unit direction), or six nan and the reason.\n"
+    "  --rig  the ray in the rig frame (the camera's pose in its rig, from the\n"
+    "         file's RIG_POSE record; docs/rig.md)\n";
 
 static axc_model model_of(const std::string& path)
 {
@@ -59,6 +63,10 @@ int cmd_project(const Args& a, bool inverse)
 {
     if (a.positional.size() != 1) throw std::invalid_argument("one CAM.axc expected");
     const axc_model m = model_of(a.positional[0]);
+    const bool rig = a.has("rig");
+    if (rig && !m.has_pose)
+        throw std::runtime_error(a.positional[0] + ": no rig pose in the file (a camera calibrated alone); "
+                                 "axcam calibrate --rig writes cameras with their poses");
     std::string line;
     long n = 0;
     while (std::getline(std::cin, line)) {
@@ -73,13 +81,13 @@ int cmd_project(const Args& a, bool inverse)
         if (inverse) {
             const float uv[2] = {float(v[0]), float(v[1])};
             float o[3], d[3];
-            const int err = axc_unproject(&m, uv, o, d);
+            const int err = rig ? axc_unproject_rig(&m, uv, o, d) : axc_unproject(&m, uv, o, d);
             if (err) std::printf("nan nan nan nan nan nan %s\n", axc_strerror(err));
             else std::printf("%.9g %.9g %.9g %.9g %.9g %.9g\n", o[0], o[1], o[2], d[0], d[1], d[2]);
         } else {
             const float P[3] = {float(v[0]), float(v[1]), float(v[2])};
             float uv[2];
-            const int err = axc_project(&m, P, uv, nullptr);
+            const int err = rig ? axc_project_rig(&m, P, uv, nullptr) : axc_project(&m, P, uv, nullptr);
             if (err) std::printf("nan nan %s\n", axc_strerror(err));
             else std::printf("%.6f %.6f\n", uv[0], uv[1]);
         }
@@ -119,8 +127,13 @@ int cmd_info(const Args& a)
                     {"central", bool(m.central)},
                     {"distortion", radial_json(p.distortion)},
                     {"viewpoint_shift", radial_json(p.viewpoint_shift)}};
+    json out = j;
+    if (p.has_pose)
+        out["rig_pose"] = {{"rig_index", p.rig_index},
+                           {"R", std::vector<double>(p.pose.rotation, p.pose.rotation + 9)},
+                           {"t", std::vector<double>(p.pose.translation, p.pose.translation + 3)}};
     if (a.has("json")) {
-        std::printf("%s\n", j.dump(2).c_str());
+        std::printf("%s\n", out.dump(2).c_str());
         return 0;
     }
     std::printf("image %ux%u, sensor %s, centre (%.4f, %.4f) px\n", p.image_width, p.image_height, sensor,
@@ -131,6 +144,14 @@ int cmd_info(const Args& a)
                 2 * std::atan2(s, c) * 180 / M_PI, m.central ? "central" : "non-central");
     std::printf("distortion f:      %s\n", radial_json(p.distortion).dump().c_str());
     std::printf("viewpoint shift g: %s\n", radial_json(p.viewpoint_shift).dump().c_str());
+    if (p.has_pose) {
+        const double* R = p.pose.rotation;
+        const double angle = std::acos(std::clamp((R[0] + R[4] + R[8] - 1) / 2, -1.0, 1.0)) * 180 / M_PI;
+        std::printf("rig pose (camera %u -> rig): rotation %.4f deg, translation (%.6f, %.6f, %.6f) m\n",
+                    p.rig_index, angle, p.pose.translation[0], p.pose.translation[1], p.pose.translation[2]);
+    } else {
+        std::printf("rig pose: none (a camera alone)\n");
+    }
     return 0;
 }
 
@@ -175,8 +196,8 @@ int cmd_convert(const Args& a)
     return 0;
 }
 
-const Command project_command = {"project", project_help, [](const Args& a) { return cmd_project(a, false); }, {}, {}};
-const Command unproject_command = {"unproject", unproject_help, [](const Args& a) { return cmd_project(a, true); }, {}, {}};
+const Command project_command = {"project", project_help, [](const Args& a) { return cmd_project(a, false); }, {"rig"}, {}};
+const Command unproject_command = {"unproject", unproject_help, [](const Args& a) { return cmd_project(a, true); }, {"rig"}, {}};
 const Command info_command = {"info", info_help, cmd_info, {"json"}, {}};
 const Command convert_command = {"convert", convert_help, cmd_convert, {}, {"from", "output"}};
 
