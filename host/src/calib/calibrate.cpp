@@ -23,6 +23,7 @@
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
 
+#include "calib/chart_costs.hpp"
 #include "calib/distortion_centre.hpp"
 #include "calib/hb_calibration.hpp"
 #include "calib/linear_init.hpp"
@@ -34,109 +35,6 @@
 namespace axcam {
 
 namespace {
-
-// What every residual reads: the layout and the current valid radius.
-struct SolverState {
-    const IntrinsicLayout* layout = nullptr;
-    const double* intrinsics = nullptr;  // the optimiser's block
-    double rho_limit = 0;                // the valid radius is searched in [0, rho_limit]
-    double rho_valid = 0;
-    void update() { rho_valid = valid_radius(layout->unpack(intrinsics, rho_limit), rho_limit); }
-};
-
-class ValidRadiusCallback : public ceres::EvaluationCallback {
-public:
-    explicit ValidRadiusCallback(SolverState* state) : state_(state) {}
-    void PrepareForEvaluation(bool, bool new_evaluation_point) override
-    {
-        if (new_evaluation_point) state_->update();
-    }
-
-private:
-    SolverState* state_;
-};
-
-// Chart point -> camera frame: P = R(pose[0..2]) (X, Y, 0) + pose[3..5].
-template <typename T>
-void chart_to_camera(const T* pose, double X, double Y, T P[3])
-{
-    const T chart[3] = {T(X), T(Y), T(0.0)};
-    ceres::AngleAxisRotatePoint(pose, chart, P);
-    for (int i = 0; i < 3; ++i) P[i] += pose[3 + i];
-}
-
-// (24): projected chart corner minus detected pixel, px.
-struct ReprojectionCost {
-    const SolverState* state;
-    Corner corner;
-    double hint;  // starting radius for the solver of (11)
-
-    template <typename T>
-    bool operator()(const T* intrinsics, const T* pose, T* residual) const
-    {
-        const Intrinsics<T> m = state->layout->unpack(intrinsics, state->rho_valid);
-        T P[3], uv[2];
-        chart_to_camera(pose, corner.X, corner.Y, P);
-        if (!project_point(m, P, uv, true, hint)) return false;
-        residual[0] = uv[0] - corner.u;
-        residual[1] = uv[1] - corner.v;
-        return true;
-    }
-};
-
-// (25): the detected pixel's ray meets the chart plane at (X', Y'); residual
-// scale * (X' - X, Y' - Y), scale a fixed px-per-metre factor (docs).
-struct SpatialCost {
-    const SolverState* state;
-    Corner corner;
-    double scale;
-
-    template <typename T>
-    bool operator()(const T* intrinsics, const T* pose, T* residual) const
-    {
-        const Intrinsics<T> m = state->layout->unpack(intrinsics, state->rho_valid);
-        const T uv[2] = {T(corner.u), T(corner.v)};
-        T origin[3], direction[3];
-        if (!unproject(m, uv, origin, direction)) return false;
-        // Into the chart frame: q = R^T (origin - t), e = R^T direction.
-        const T inverse[3] = {-pose[0], -pose[1], -pose[2]};
-        const T shifted[3] = {origin[0] - pose[3], origin[1] - pose[4], origin[2] - pose[5]};
-        T q[3], e[3];
-        ceres::AngleAxisRotatePoint(inverse, shifted, q);
-        ceres::AngleAxisRotatePoint(inverse, direction, e);
-        if (!(std::fabs(scalar(e[2])) > 1e-12)) return false;  // ray parallel to the chart
-        const T lambda = -q[2] / e[2];
-        if (!(scalar(lambda) > 0.0)) return false;             // chart behind the ray
-        residual[0] = scale * (q[0] + lambda * e[0] - corner.X);
-        residual[1] = scale * (q[1] + lambda * e[1] - corner.Y);
-        return true;
-    }
-};
-
-// The intrinsics block has one of these sizes (AutoDiffCostFunction needs it
-// at compile time); entries past IntrinsicLayout::size() are held constant.
-constexpr int kBlockSizes[] = {10, 16, kMaxIntrinsics};
-
-int block_size_for(int n)
-{
-    for (int s : kBlockSizes)
-        if (n <= s) return s;
-    throw std::invalid_argument("calibrate: too many intrinsic parameters (" + std::to_string(n) + ")");
-}
-
-template <int N, typename Cost>
-ceres::CostFunction* autodiff(const Cost& cost)
-{
-    return new ceres::AutoDiffCostFunction<Cost, 2, N, 6>(new Cost(cost));
-}
-
-template <typename Cost>
-ceres::CostFunction* make_cost(int block_size, const Cost& cost)
-{
-    if (block_size == kBlockSizes[0]) return autodiff<kBlockSizes[0]>(cost);
-    if (block_size == kBlockSizes[1]) return autodiff<kBlockSizes[1]>(cost);
-    return autodiff<kBlockSizes[2]>(cost);
-}
 
 IntrinsicLayout layout_for(const CalibrationOptions& o)
 {
@@ -210,7 +108,7 @@ class Calibrator {
 public:
     Calibrator(const Observations& obs, const CalibrationOptions& options)
         : obs_(obs), options_(options), layout_(layout_for(options)), spatial_(options.cost == CostKind::spatial),
-          callback_(&state_)
+          callback_({&state_})
     {
     }
     // initialise, solve (again while the set of corners changes), covariance, finish
@@ -342,17 +240,9 @@ void Calibrator::start_from(const LinearInit& init)
 // over the corners of the views the init used.
 double Calibrator::spatial_scale(const std::vector<bool>& view_used, const double centre[2]) const
 {
-    std::vector<double> k;
-    for (size_t j = 0; j < pose_.size(); ++j) {
-        if (!view_used[j]) continue;
-        for (const Corner& c : obs_.views[j].corners) {
-            double P[3];
-            chart_to_camera(pose_[j].data(), c.X, c.Y, P);
-            const double lateral = std::hypot(P[0], P[1]);
-            if (lateral > 0) k.push_back(std::hypot(c.u - centre[0], c.v - centre[1]) / lateral);
-        }
-    }
-    return k.empty() ? 1.0 : quantile_nearest(k, 0.5);
+    return axcam::spatial_scale(obs_, view_used, centre, [&](size_t j, const Corner& c, double P[3]) {
+        chart_to_camera(pose_[j].data(), c.X, c.Y, P);
+    });
 }
 
 // The problem with its valid-radius callback, the loss, and the intrinsics
@@ -366,10 +256,7 @@ void Calibrator::make_problem()
     problem_.reset(new ceres::Problem(po));
     if (options_.loss == LossKind::huber) loss_.reset(new ceres::HuberLoss(options_.loss_scale));
     if (options_.loss == LossKind::cauchy) loss_.reset(new ceres::CauchyLoss(options_.loss_scale));
-    std::vector<int> padding;
-    for (int i = n_; i < block_; ++i) padding.push_back(i);
-    problem_->AddParameterBlock(x_.data(), block_);
-    if (!padding.empty()) problem_->SetManifold(x_.data(), new ceres::SubsetManifold(block_, padding));
+    hold_padding(*problem_, x_.data(), n_, block_);
 }
 
 // Each view the init used, with every corner that can be evaluated at the
@@ -426,8 +313,8 @@ void Calibrator::set_active(size_t j, size_t i, bool on)
     }
     const Corner& c = obs_.views[j].corners[i];
     ceres::CostFunction* f =
-        spatial_ ? make_cost(block_, SpatialCost{&state_, c, spatial_scale_})
-                 : make_cost(block_, ReprojectionCost{&state_, c, std::hypot(c.u - x_[0], c.v - x_[1])});
+        spatial_ ? make_cost<6>(block_, SpatialCost{&state_, c, spatial_scale_})
+                 : make_cost<6>(block_, ReprojectionCost{&state_, c, std::hypot(c.u - x_[0], c.v - x_[1])});
     id = problem_->AddResidualBlock(f, loss_.get(), x_.data(), pose_[j].data());
 }
 

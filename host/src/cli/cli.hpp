@@ -134,5 +134,8 @@ extern const Command synth_command, detect_command, calibrate_command, report_co
 
 // capture --calibrate calibrates the session it has just taken.
 int cmd_calibrate(const Args& a);
+// calibrate --rig (cmd_rig_calibrate.cpp), with calibrate's model options.
+int cmd_calibrate_rig(const Args& a);
+CalibrationOptions calibration_options(const Args& a);
 
 }  // namespace axcam::cli

@@ -29,6 +29,8 @@ const char* const calibrate_help =
     "         [--cost reprojection|spatial] [--loss none|huber:S|cauchy:S] [--outliers PX]\n"
     "         [--method tezaur|hb|rcc] [--centre image|search|U,V] [--linear-only]\n"
     "         -o CAM.axc [--report REPORT.json] [--report-dir DIR] [--compare [--folds N]] [--force]\n"
+    "       axcam calibrate --rig (OBS_0.json OBS_1.json ... | SESSION_DIR) [--rig-frame K]\n"
+    "         [the model options above] -o OUTDIR [--force]\n"
     "  Linear initialisation (Tezaur et al. 4.1) and Levenberg-Marquardt (Ceres). Prints the\n"
     "  RMS and the projection uncertainty: the pixel error (1 sigma) that the corners' noise\n"
     "  leaves in projecting points at 0.3 m, 1 m and infinity (docs/calibration.md)\n"
@@ -37,6 +39,13 @@ const char* const calibrate_help =
     "  image, a distortion function that turns back inside the data, or a valid radius smaller\n"
     "  than the data's extent (docs/calibration.md, \"The result gate\")\n"
     "  --force       write it anyway: the reasons become warnings (and the report's \"warnings\")\n"
+    "  --rig         the cameras of a rig together (docs/rig.md): views of the same name in two\n"
+    "                cameras' files are one chart placement (a set); each camera is calibrated\n"
+    "                alone, then all jointly with one pose per camera and per set; SESSION_DIR holds\n"
+    "                cam0/observations.json, cam1/... (a capture session, axcam synth --rig). Writes\n"
+    "                OUTDIR/cam<k>.axc (with the camera's pose in the rig), rig.json, rig_report.json;\n"
+    "                the result gate judges each camera\n"
+    "  --rig-frame K the camera whose frame is the rig frame (0)\n"
     "  --method      the linear start: tezaur (default), hb (Tardif et al.'s homography-based\n"
     "                calibration, docs/hb-calibration.md) or rcc (their right-cone constraint,\n"
     "                central, dense input only, docs/rcc-calibration.md); dense correspondences\n"
@@ -278,7 +287,7 @@ static void set_centre(const std::string& spec, CalibrationOptions& o)
         throw std::invalid_argument("--centre " + spec + ": " + (rejected(u) ? u : v) + " (U,V in px)");
 }
 
-static CalibrationOptions calibration_options(const Args& a)
+CalibrationOptions calibration_options(const Args& a)
 {
     CalibrationOptions o;
     o.model = kind_option(a, "model", o.model);
@@ -344,6 +353,7 @@ static ReportResult stage_report(const Observations& obs, const CalibrationResul
 
 int cmd_calibrate(const Args& a)
 {
+    if (a.has("rig")) return cmd_calibrate_rig(a);
     refuse_same_outputs(a, {"output", "report", "observations"});
     OutputSet outputs;  // every file lands at the end, or none
     const Observations obs = observations_for(a, outputs);
@@ -372,10 +382,10 @@ int cmd_calibrate(const Args& a)
 }
 
 const Command detect_command = {"detect", detect_help, cmd_detect, {}, {"board", "output", "status"}};
-const Command calibrate_command = {"calibrate", calibrate_help, cmd_calibrate, {"compare", "force", "linear-only"},
+const Command calibrate_command = {"calibrate", calibrate_help, cmd_calibrate, {"compare", "force", "linear-only", "rig"},
                                    {"board", "centre", "cost", "dist-order", "folds", "images", "loss", "method",
                                     "model", "observations", "outliers", "output", "reference", "report",
-                                    "report-dir", "sensor", "shift-order"}};
+                                    "report-dir", "rig-frame", "sensor", "shift-order"}};
 const Command report_command = {"report", report_help, cmd_report, {}, {"output"}};
 
 }  // namespace axcam::cli
