@@ -20,6 +20,10 @@
 #include "io/output_set.hpp"
 #include "report/eval.hpp"
 
+namespace axcam {
+struct SynthOptions;  // sim/synth.hpp
+}
+
 namespace axcam::cli {
 
 using nlohmann::json;
@@ -131,6 +135,12 @@ struct Command {
 extern const Command synth_command, detect_command, calibrate_command, report_command, eval_command,
     project_command, unproject_command, info_command, convert_command, undistort_command, render_command,
     patterns_command, decode_command, centre_command, capture_command;
+
+// synth's --board COLSxROWS and --distance MIN:MAX (std::invalid_argument naming the option).
+void set_board(const std::string& spec, SynthOptions& o);
+void set_distance(const std::string& spec, SynthOptions& o);
+// synth --rig (cmd_rig_synth.cpp).
+int cmd_synth_rig(const Args& a);
 
 // capture --calibrate calibrates the session it has just taken.
 int cmd_calibrate(const Args& a);

@@ -45,9 +45,15 @@ const char* const synth_help =
     "  --dense STEP[:SIGMA_MM]  also write DIR/dense.json: what axcam decode gives for a screen\n"
     "                      over the board's inner-corner area at each view's pose, computed\n"
     "                      instead of rendered: every STEP-th pixel, screen points with\n"
-    "                      Gaussian noise SIGMA_MM (0.02 mm)\n";
-
-namespace {
+    "                      Gaussian noise SIGMA_MM (0.02 mm)\n"
+    "  --rig ring:N[:RADIUS_MM] | stereo[:BASELINE_MM]  a rig instead of one camera (docs/rig.md):\n"
+    "                      N outward-looking cameras on a circle (3..64, radius 60 mm) or a pair\n"
+    "                      with parallel axes (baseline 120 mm), each its own varied fisheye185;\n"
+    "                      writes DIR/camK/{observations,test_observations,truth,test_points}.json\n"
+    "                      and DIR/rig_truth.json. --views: chart sets (8 per camera; stereo 36),\n"
+    "                      --test-sets N: held-out sets seen by >= 3 cameras (2 per camera; stereo\n"
+    "                      12, seen by both), --distance: from the rig centre (0.35:1.5 for the\n"
+    "                      default ring); --render renders DIR/camK/images; no --lens, --dense\n";
 
 // --board COLSxROWS: whole numbers of inner corners.
 void set_board(const std::string& spec, SynthOptions& o)
@@ -69,6 +75,8 @@ void set_distance(const std::string& spec, SynthOptions& o)
     o.min_distance_m = v[0];
     o.max_distance_m = v[1];
 }
+
+namespace {
 
 // --patterns WxH[:WMxHM[:P]]: the screen in pixels, its size in metres, the narrowest stripes.
 void set_patterns(const std::string& spec, ScreenSpec& screen, unsigned& stripe)
@@ -103,6 +111,7 @@ void set_dense(const std::string& spec, double& step, double& sigma_mm)
 
 int cmd_synth(const Args& a)
 {
+    if (a.has("rig")) return cmd_synth_rig(a);
     SynthOptions o;
     o.lens = a.get("lens", o.lens);
     o.views = integer(a, "views", o.views, 1, 100000);
@@ -410,7 +419,7 @@ int cmd_eval(const Args& a)
 
 const Command synth_command = {"synth", synth_help, cmd_synth, {},
                                {"board", "dense", "distance", "lens", "noise", "output", "patterns", "render",
-                                "seed", "square", "tilt", "views"}};
+                                "rig", "seed", "square", "test-sets", "tilt", "views"}};
 const Command eval_command = {"eval", eval_help, cmd_eval, {}, {"json", "report", "truth"}};
 
 }  // namespace axcam::cli

@@ -34,6 +34,41 @@ Vec3 rotated(const Vec3& v, const Vec3& k, double angle)
             v[2] * c + kxv[2] * s + k[2] * kv};
 }
 
+}  // namespace
+
+Pose chart_facing(Rng& rng, const Vec3& sight, double dist, double max_tilt_deg, const Vec3& board_centre)
+{
+    // Chart axes in the frame of sight: Z along the line of sight (the camera
+    // sees the front, on the chart's -Z side), Y (rows) roughly down the image.
+    const Vec3 hint = std::fabs(sight[1]) > 0.9 ? Vec3{0, 0, 1} : Vec3{0, 1, 0};
+    const double h = dot(hint, sight);
+    Vec3 y = unit(Vec3{hint[0] - h * sight[0], hint[1] - h * sight[1], hint[2] - h * sight[2]});
+    Vec3 z = sight;
+    const double roll = rng.uniform(-kPi / 4, kPi / 4);
+    y = rotated(y, z, roll);
+    Vec3 x = cross(y, z);
+
+    const double tilt = rng.uniform(0, max_tilt_deg * kPi / 180), axis_angle = rng.uniform(0, 2 * kPi);
+    const Vec3 axis = unit(Vec3{x[0] * std::cos(axis_angle) + y[0] * std::sin(axis_angle),
+                                x[1] * std::cos(axis_angle) + y[1] * std::sin(axis_angle),
+                                x[2] * std::cos(axis_angle) + y[2] * std::sin(axis_angle)});
+    x = rotated(x, axis, tilt);
+    y = rotated(y, axis, tilt);
+    z = rotated(z, axis, tilt);
+
+    Pose p;
+    for (int i = 0; i < 3; ++i) {
+        p.R[3 * i + 0] = x[i];
+        p.R[3 * i + 1] = y[i];
+        p.R[3 * i + 2] = z[i];
+        // the board centre lands at dist along the line of sight
+        p.t[i] = dist * sight[i] - (x[i] * board_centre[0] + y[i] * board_centre[1]);
+    }
+    return p;
+}
+
+namespace {
+
 // A chart pose as people hold charts in front of a fisheye: board centre
 // imaged anywhere on the sensor's part of the image circle and somewhat beyond
 // (so about half the boards are cut by the rim or the sensor edge), facing the
@@ -59,33 +94,7 @@ Pose draw_pose(Rng& rng, const SynthOptions& o, const TruthModel& truth, const V
     const double dist = o.min_distance_m * std::exp(rng.uniform(0, std::log(o.max_distance_m / o.min_distance_m)));
     const Vec3 sight = {std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta)};
 
-    // Chart axes in the camera frame: Z along the line of sight (the camera
-    // sees the front, on the chart's -Z side), Y (rows) roughly down the image.
-    const Vec3 hint = std::fabs(sight[1]) > 0.9 ? Vec3{0, 0, 1} : Vec3{0, 1, 0};
-    const double h = dot(hint, sight);
-    Vec3 y = unit(Vec3{hint[0] - h * sight[0], hint[1] - h * sight[1], hint[2] - h * sight[2]});
-    Vec3 z = sight;
-    const double roll = rng.uniform(-kPi / 4, kPi / 4);
-    y = rotated(y, z, roll);
-    Vec3 x = cross(y, z);
-
-    const double tilt = rng.uniform(0, o.max_tilt_deg * kPi / 180), axis_angle = rng.uniform(0, 2 * kPi);
-    const Vec3 axis = unit(Vec3{x[0] * std::cos(axis_angle) + y[0] * std::sin(axis_angle),
-                                x[1] * std::cos(axis_angle) + y[1] * std::sin(axis_angle),
-                                x[2] * std::cos(axis_angle) + y[2] * std::sin(axis_angle)});
-    x = rotated(x, axis, tilt);
-    y = rotated(y, axis, tilt);
-    z = rotated(z, axis, tilt);
-
-    Pose p;
-    for (int i = 0; i < 3; ++i) {
-        p.R[3 * i + 0] = x[i];
-        p.R[3 * i + 1] = y[i];
-        p.R[3 * i + 2] = z[i];
-        // the board centre lands at dist along the line of sight
-        p.t[i] = dist * sight[i] - (x[i] * board_centre[0] + y[i] * board_centre[1]);
-    }
-    return p;
+    return chart_facing(rng, sight, dist, o.max_tilt_deg, board_centre);
 }
 
 bool in_image(const TruthLens& l, double u, double v)
@@ -97,7 +106,10 @@ bool in_image(const TruthLens& l, double u, double v)
 // detector would not find them.
 constexpr double kMinCornerDistance = 0.1;
 
-void check(const SynthOptions& o)
+
+}  // namespace
+
+void check_synth_options(const SynthOptions& o)
 {
     if (o.views < 1) throw std::invalid_argument("synth: views must be >= 1");
     if (!(o.noise_px >= 0) || !std::isfinite(o.noise_px)) throw std::invalid_argument("synth: noise must be >= 0");
@@ -110,9 +122,49 @@ void check(const SynthOptions& o)
         throw std::invalid_argument("synth: bad counts");
 }
 
+std::vector<Corner> visible_corners(const TruthModel& truth, const Pose& pose, const SynthOptions& o)
+{
+    std::vector<Corner> out;
+    for (int j = 0; j < o.board_rows; ++j) {
+        for (int i = 0; i < o.board_cols; ++i) {
+            Corner c;
+            c.X = i * o.square_m;
+            c.Y = j * o.square_m;
+            Vec3 P;
+            pose.chart_to_camera(c.X, c.Y, P.data());
+            double uv[2];
+            if (std::sqrt(dot(P, P)) < kMinCornerDistance || !truth.project(P.data(), false, uv) ||
+                !in_image(truth.lens(), uv[0], uv[1]))
+                continue;
+            c.u = uv[0];
+            c.v = uv[1];
+            out.push_back(c);
+        }
+    }
+    return out;
+}
+
+void add_corner_noise(const TruthLens& lens, double noise_px, Rng& rng, View& exact, View& noisy)
+{
+    // Noise after the visibility decision: the noise stream is consumed the
+    // same way for every noise level. A noisy corner off the sensor is dropped.
+    std::vector<Corner> kept;
+    noisy.corners.clear();
+    for (const Corner& e : exact.corners) {
+        Corner c = e;
+        c.u += noise_px * rng.normal();
+        c.v += noise_px * rng.normal();
+        if (in_image(lens, c.u, c.v)) {
+            noisy.corners.push_back(c);
+            kept.push_back(e);
+        }
+    }
+    exact.corners = kept;
+}
+
 // Held-out points: pixels uniform over the part of the image circle inside the
 // image, each pushed out along its true ray to the depth class.
-std::vector<TestPoint> test_points(const TruthModel& truth, const SynthOptions& o, Rng& rng)
+std::vector<TestPoint> synth_test_points(const TruthModel& truth, const SynthOptions& o, Rng& rng)
 {
     const TruthLens& l = truth.lens();
     const double depths[] = {0.3, 0.5, 1, 3, 0};  // 0: at infinity
@@ -140,11 +192,9 @@ std::vector<TestPoint> test_points(const TruthModel& truth, const SynthOptions& 
     return out;
 }
 
-}  // namespace
-
 SynthResult synthesize(const SynthOptions& o)
 {
-    check(o);
+    check_synth_options(o);
     const TruthModel truth(make_truth_lens(o.lens));
     const TruthLens& lens = truth.lens();
 
@@ -163,38 +213,9 @@ SynthResult synthesize(const SynthOptions& o)
     // detections. False if too few corners are visible (the caller redraws).
     auto draw_view = [&](Rng& prng, Rng& nrng, Pose& pose, View& exact, View& noisy) {
         pose = draw_pose(prng, o, truth, board_centre);
-        exact.corners.clear();
-        noisy.corners.clear();
-        for (int j = 0; j < o.board_rows; ++j) {
-            for (int i = 0; i < o.board_cols; ++i) {
-                Corner c;
-                c.X = i * o.square_m;
-                c.Y = j * o.square_m;
-                Vec3 P;
-                pose.chart_to_camera(c.X, c.Y, P.data());
-                double uv[2];
-                if (std::sqrt(dot(P, P)) < kMinCornerDistance || !truth.project(P.data(), false, uv) ||
-                    !in_image(lens, uv[0], uv[1]))
-                    continue;
-                c.u = uv[0];
-                c.v = uv[1];
-                exact.corners.push_back(c);
-            }
-        }
+        exact.corners = visible_corners(truth, pose, o);
         if (int(exact.corners.size()) < o.min_corners) return false;
-        // Noise after the visibility decision: the noise stream is consumed the
-        // same way for every noise level. A noisy corner off the sensor is dropped.
-        std::vector<Corner> kept;
-        for (const Corner& e : exact.corners) {
-            Corner c = e;
-            c.u += o.noise_px * nrng.normal();
-            c.v += o.noise_px * nrng.normal();
-            if (in_image(lens, c.u, c.v)) {
-                noisy.corners.push_back(c);
-                kept.push_back(e);
-            }
-        }
-        exact.corners = kept;
+        add_corner_noise(lens, o.noise_px, nrng, exact, noisy);
         return true;
     };
 
@@ -226,7 +247,7 @@ SynthResult synthesize(const SynthOptions& o)
         h.exact = exact.corners;
         r.truth.heldout_views.push_back(std::move(h));
     }
-    r.truth.test_points = test_points(truth, o, test_rng);
+    r.truth.test_points = synth_test_points(truth, o, test_rng);
     return r;
 }
 

@@ -5,9 +5,12 @@
 // std:: distributions differ between standard libraries).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
+#include <vector>
 
+#include "core/rng.hpp"
 #include "core/session.hpp"
 
 namespace axcam {
@@ -46,5 +49,30 @@ SynthResult synthesize(const SynthOptions& options);
 // views, names and order as session.observations. Deterministic from the seed.
 Observations synthesize_dense(const SynthResult& session, const SynthOptions& options, double step_px,
                               double sigma_m, double width_m = 0, double height_m = 0, double pixel_sigma_px = 0);
+
+// ---- the pieces of a session, shared with the rigs (rig_synth.hpp) ------------
+class TruthModel;
+
+// std::invalid_argument naming what is wrong with o (synthesize() checks it).
+void check_synth_options(const SynthOptions& o);
+
+// A chart facing the viewer at the origin: its centre (board_centre in chart
+// coordinates) at distance dist along the unit vector sight, its rows roughly
+// along +y, rolled by up to 45 deg and tilted by up to max_tilt_deg about a
+// random in-plane axis; the viewer sees its front (the chart's -Z side).
+Pose chart_facing(Rng& rng, const std::array<double, 3>& sight, double dist, double max_tilt_deg,
+                  const std::array<double, 3>& board_centre);
+
+// The board corners (o's board) a lens sees at pose (chart -> camera), exact
+// pixels: in front of the lens by at least 0.1 m, projected, on the sensor.
+std::vector<Corner> visible_corners(const TruthModel& truth, const Pose& pose, const SynthOptions& o);
+
+// noisy = exact with Gaussian pixel noise; a corner whose noisy pixel leaves
+// the sensor is dropped from both.
+void add_corner_noise(const TruthLens& lens, double noise_px, Rng& rng, View& exact, View& noisy);
+
+// o.test_points_per_depth held-out points at each of 0.3, 0.5, 1, 3 m and
+// infinity, in the lens's frame, with their true pixels.
+std::vector<TestPoint> synth_test_points(const TruthModel& truth, const SynthOptions& o, Rng& rng);
 
 }  // namespace axcam
