@@ -16,6 +16,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
 
@@ -427,35 +429,67 @@ int RigSolver::select_corners(bool outliers)
     return changed;
 }
 
-// The camera poses' uncertainty: Ceres's covariance of each pose block times
-// the residual variance 2 cost / (m - n), as calibrate() does for the
-// intrinsics (the intrinsics and set poses marginalised out).
+// The normal matrix J^T J of the problem over `blocks` (tangent columns, in
+// that order; the blocks left out held constant), with the loss applied as
+// Ceres applies it.
+Eigen::SparseMatrix<double> normal_matrix(ceres::Problem& problem, const std::vector<double*>& blocks)
+{
+    ceres::Problem::EvaluateOptions eo;
+    eo.parameter_blocks = blocks;
+    eo.num_threads = std::max(1, (int)std::thread::hardware_concurrency());
+    ceres::CRSMatrix crs;
+    if (!problem.Evaluate(eo, nullptr, nullptr, nullptr, &crs))
+        throw std::runtime_error("calibrate --rig: the Jacobian could not be evaluated at the solution");
+    std::vector<Eigen::Triplet<double>> entries;
+    entries.reserve(crs.values.size());
+    for (int r = 0; r < crs.num_rows; ++r)
+        for (int i = crs.rows[r]; i < crs.rows[r + 1]; ++i) entries.emplace_back(r, crs.cols[i], crs.values[i]);
+    Eigen::SparseMatrix<double> J(crs.num_rows, crs.num_cols);
+    J.setFromTriplets(entries.begin(), entries.end());
+    return Eigen::SparseMatrix<double>(J.transpose() * J);
+}
+
+// The camera poses' uncertainty: the inverse of the normal matrix over every
+// free block (the intrinsics and set poses marginalised out) times the
+// residual variance 2 cost / (m - n), as calibrate() does for the
+// intrinsics. The matrix is scaled to unit diagonal first (its columns span
+// p1 ~ 1e-6 to c1 ~ 1e3) and factored by a sparse LDL^T: the sets couple only
+// the cameras that see them, so this stays fast for many sets (Ceres's
+// SPARSE_QR covariance took seconds and declared 16 cameras rank-deficient).
 void RigSolver::covariance(double final_cost)
 {
-    double dof = 2.0 * (double)active_corners() - 6.0 * (double)(obs_.size() - 1);
-    for (size_t k = 0; k < obs_.size(); ++k) dof -= n_[k];
-    for (int v : set_views_) dof -= v ? 6.0 : 0.0;
-    std::vector<std::pair<const double*, const double*>> pairs;
-    for (size_t k = 0; k < obs_.size(); ++k)
-        if ((int)k != options_.rig_frame) pairs.push_back({camera_[k].data(), camera_[k].data()});
-    ceres::Covariance::Options co;
-    co.algorithm_type = ceres::SPARSE_QR;
-    co.num_threads = std::max(1, (int)std::thread::hardware_concurrency());
-    ceres::Covariance cov(co);
-    const bool ok = dof > 0 && cov.Compute(pairs, problem_.get());
+    std::vector<double*> blocks;
+    std::vector<int> column(obs_.size(), -1);  // first column of each camera's pose
+    int columns = 0;
+    for (size_t k = 0; k < obs_.size(); ++k) {
+        blocks.push_back(x_[k].data()), columns += n_[k];
+        if ((int)k == options_.rig_frame) continue;
+        blocks.push_back(camera_[k].data()), column[k] = columns, columns += 6;
+    }
+    for (size_t s = 0; s < set_.size(); ++s)
+        if (set_views_[s]) blocks.push_back(set_[s].data()), columns += 6;
+    const double dof = 2.0 * (double)active_corners() - columns;
+    Eigen::SparseMatrix<double> H = normal_matrix(*problem_, blocks);
+    Eigen::VectorXd scale = H.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
+    H = scale.asDiagonal() * H * scale.asDiagonal();
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(H);
+    const bool ok = dof > 0 && ldlt.info() == Eigen::Success && (ldlt.vectorD().array() > 1e-14).all();
     const double variance = ok ? 2.0 * final_cost / dof : 0.0;
     for (size_t k = 0; k < obs_.size(); ++k) {
         RigCameraResult& c = res_.cameras[k];
-        if ((int)k == options_.rig_frame) continue;
-        double C[36];
-        if (!ok || !cov.GetCovarianceBlock(camera_[k].data(), camera_[k].data(), C)) {
+        if (column[k] < 0) continue;
+        if (!ok) {
             std::fill(c.rotation_stddev_deg, c.rotation_stddev_deg + 3, std::nan(""));
             std::fill(c.translation_stddev_mm, c.translation_stddev_mm + 3, std::nan(""));
             continue;
         }
-        for (int i = 0; i < 3; ++i) {
-            c.rotation_stddev_deg[i] = std::sqrt(std::max(0.0, C[7 * i] * variance)) * 180.0 / M_PI;
-            c.translation_stddev_mm[i] = std::sqrt(std::max(0.0, C[7 * (3 + i)] * variance)) * 1000.0;
+        for (int i = 0; i < 6; ++i) {
+            const int col = column[k] + i;
+            const Eigen::VectorXd e = Eigen::VectorXd::Unit(columns, col);
+            const double var = ldlt.solve(e)(col) * scale(col) * scale(col) * variance;
+            const double sd = std::sqrt(std::max(0.0, var));
+            if (i < 3) c.rotation_stddev_deg[i] = sd * 180.0 / M_PI;
+            else c.translation_stddev_mm[i - 3] = sd * 1000.0;
         }
     }
     if (!ok) res_.warnings.push_back("covariance of the camera poses not computed: the problem is (nearly) singular");
