@@ -342,13 +342,7 @@ ceres::Solver::Options Calibrator::solver_options()
     for (size_t j = 0; j < pose_.size(); ++j)
         if (res_.view_used[j]) so.linear_solver_ordering->AddElementToGroup(pose_[j].data(), 0);
     so.linear_solver_ordering->AddElementToGroup(x_.data(), 1);
-    so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-    so.max_num_iterations = 200;
-    so.function_tolerance = 1e-12;
-    so.gradient_tolerance = 1e-14;
-    so.parameter_tolerance = 1e-12;
-    so.num_threads = std::max(1, (int)std::thread::hardware_concurrency());
-    so.logging_type = ceres::SILENT;
+    set_levenberg_marquardt(so);
     return so;
 }
 

@@ -5,7 +5,9 @@
 // of the intrinsics. docs/calibration.md, "Refinement" and "Rigs".
 #pragma once
 
+#include <algorithm>
 #include <cmath>
+#include <thread>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -143,6 +145,19 @@ ceres::CostFunction* make_cost(int block_size, const Cost& cost)
     if (block_size == kBlockSizes[1])
         return new ceres::AutoDiffCostFunction<Cost, 2, kBlockSizes[1], Poses...>(new Cost(cost));
     return new ceres::AutoDiffCostFunction<Cost, 2, kBlockSizes[2], Poses...>(new Cost(cost));
+}
+
+// Levenberg-Marquardt with the tolerances of docs/calibration.md, all
+// hardware threads, silent.
+inline void set_levenberg_marquardt(ceres::Solver::Options& so)
+{
+    so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+    so.max_num_iterations = 200;
+    so.function_tolerance = 1e-12;
+    so.gradient_tolerance = 1e-14;
+    so.parameter_tolerance = 1e-12;
+    so.num_threads = std::max(1, (int)std::thread::hardware_concurrency());
+    so.logging_type = ceres::SILENT;
 }
 
 // The constant padding of an intrinsics block of n free parameters.

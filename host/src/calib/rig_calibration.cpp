@@ -368,13 +368,7 @@ ceres::Solver::Options RigSolver::solver_options()
     }
     const bool sparse = reduced > 400 && ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE);
     so.linear_solver_type = sparse ? ceres::SPARSE_SCHUR : ceres::DENSE_SCHUR;
-    so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-    so.max_num_iterations = 200;
-    so.function_tolerance = 1e-12;
-    so.gradient_tolerance = 1e-14;
-    so.parameter_tolerance = 1e-12;
-    so.num_threads = std::max(1, (int)std::thread::hardware_concurrency());
-    so.logging_type = ceres::SILENT;
+    set_levenberg_marquardt(so);
     return so;
 }
 
