@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -29,6 +30,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "vision/board.hpp"
+#include "axcam.h"
 #include "capture/capture_session.hpp"
 #include "capture/session_store.hpp"
 #include "emul/fake_rig.hpp"
@@ -170,6 +172,9 @@ void test_trigger_pairs_frames_and_reports_drops(void**)
     assert_true(fake_rig::output_pulses("gpiochip0", 3) >= 6);
     assert_non_null(std::strstr(text.c_str(), "camera 1: no frame for this trigger"));
     assert_non_null(std::strstr(text.c_str(), "dropped before sequence"));
+    // the sets both cameras saw (4 of 6), for the rig's calibration
+    assert_non_null(std::strstr(text.c_str(), "sets seen by both neighbours: 0-1 4"));
+    assert_non_null(std::strstr(text.c_str(), "calibrate the cameras together: axcam calibrate --rig"));
     // Frames of one set: the same trigger edge, exposures within the tolerance.
     const json m = manifest(o.dir);
     std::map<int, std::vector<json>> sets;
@@ -239,9 +244,11 @@ void test_unplug_loses_no_saved_frame_and_resume_continues(void**)
 void test_strobe_and_button(void**)
 {
     // An external trigger source on line 5 exposes both cameras; axcam
-    // listens to the same line.
+    // listens to the same line. The sources run far longer than the sets
+    // need: on a loaded machine detection misses edges, and a strobe that
+    // stops leaves capture waiting for the next edge (as it should).
     fake_rig::load_json(rig({camera(0, {{"trigger", "gpiochip0:5"}}), camera(1, {{"trigger", "gpiochip0:5"}})},
-                            {{{"line", "gpiochip0:5"}, {"rate_hz", 8}, {"count", 40}, {"start_ms", 100}}}));
+                            {{{"line", "gpiochip0:5"}, {"rate_hz", 8}, {"count", 4000}, {"start_ms", 100}}}));
     CaptureOptions o = options("strobe", 2);
     o.strobe = "gpiochip0:5";
     o.max_sets = 3;
@@ -256,7 +263,7 @@ void test_strobe_and_button(void**)
     // A button on line 6 with free-running cameras: one set per press, from
     // frames exposed after it.
     fake_rig::load_json(rig({camera(0), camera(1)},
-                            {{{"line", "gpiochip0:6"}, {"rate_hz", 3}, {"count", 20}, {"start_ms", 100}}}));
+                            {{{"line", "gpiochip0:6"}, {"rate_hz", 3}, {"count", 2000}, {"start_ms", 100}}}));
     o = options("button", 2);
     o.button = "gpiochip0:6";
     o.max_sets = 2;
@@ -463,6 +470,42 @@ void test_program_captures_and_calibrates(void**)
     }
 }
 
+// --calibrate rig: the two cameras calibrated together. Camera 1 sees the
+// same views rolled by 180 degrees about the image centre: the same place,
+// turned 180 degrees about its optical axis, so its pose in the rig (camera
+// 0's frame) is that rotation and no translation.
+void test_program_calibrates_the_rig(void**)
+{
+    const std::string dir = (root / "program-rig").string();
+    const std::string log = (root / "program-rig.log").string();
+    const json good = rig({camera(0, {{"trigger", "gpiochip0:3"}}), camera(1, {{"trigger", "gpiochip0:3"}})});
+    const std::vector<std::string> args{"capture", "--device", "/dev/video0,/dev/video1", "--board", kBoard,
+                                        "--trigger", "gpiochip0:3", "--trigger-rate", "10", "--max-sets", "12",
+                                        "--calibrate", "rig", "-o", dir};
+    const int status = wait_exit(spawn_axcam(write_rig("program-rig", good), args, log));
+    const std::string out = read_text_file(log);
+    if (status != 0) std::printf("%s\n", out.c_str());
+    assert_int_equal(status, 0);
+    assert_non_null(std::strstr(out.c_str(), "sets seen by both neighbours: 0-1 12"));
+    assert_non_null(std::strstr(out.c_str(), "== calibrating the rig"));
+    assert_true(fs::exists(dir + "/rig/rig.json"));
+    axc_params p0, p1;
+    assert_int_equal(axc_params_read_file(&p0, (dir + "/rig/cam0.axc").c_str()), AXC_OK);
+    assert_int_equal(axc_params_read_file(&p1, (dir + "/rig/cam1.axc").c_str()), AXC_OK);
+    assert_true(p0.has_pose && p1.has_pose);
+    assert_true(p0.pose.rotation[0] == 1 && p0.pose.translation[0] == 0);  // the rig frame
+    const double* R = p1.pose.rotation;
+    const double angle = std::acos(std::max(-1.0, std::min(1.0, (R[0] + R[4] + R[8] - 1) / 2))) * 180 / M_PI;
+    const double t = std::sqrt(p1.pose.translation[0] * p1.pose.translation[0] +
+                               p1.pose.translation[1] * p1.pose.translation[1] +
+                               p1.pose.translation[2] * p1.pose.translation[2]);
+    std::printf("  rig: camera 1 rotated %.4f deg (axis z: R[8] = %.6f), %.3f mm from camera 0\n", angle, R[8],
+                1e3 * t);
+    assert_true(std::fabs(angle - 180) < 0.1);
+    assert_true(R[8] > 0.99999);  // about the optical axis
+    assert_true(t < 0.002);
+}
+
 void test_program_ctrl_c_keeps_saved_frames(void**)
 {
     const json config = rig({camera(0, {{"trigger", "gpiochip0:3"}})});
@@ -500,6 +543,7 @@ int main()
         cmocka_unit_test(test_blurred_frames_are_not_kept),
         cmocka_unit_test(test_full_disk_keeps_saved_frames),
         cmocka_unit_test(test_program_captures_and_calibrates),
+        cmocka_unit_test(test_program_calibrates_the_rig),
         cmocka_unit_test(test_program_ctrl_c_keeps_saved_frames),
     };
     return cmocka_run_group_tests(tests, setup, teardown);

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <algorithm>
 #include <map>
 #include <memory>
 #include <optional>
@@ -13,6 +14,7 @@
 #include <unistd.h>
 
 #include "capture/coverage.hpp"
+#include "core/rig.hpp"
 #include "capture/gpio.hpp"
 #include "capture/session_store.hpp"
 #include "capture/sharpness.hpp"
@@ -130,11 +132,16 @@ public:
             if (o.circle_radius_px > 0) co.circle_radius = o.circle_radius_px;
             cameras_.push_back({Coverage(int(cams[k].width), int(cams[k].height), co), {}, 0});
         }
+        std::map<int, std::vector<int>> cameras_of_set;
         for (const SavedFrame& f : store_->frames()) {  // a resumed session's coverage
             if (f.camera < 0 || size_t(f.camera) >= cameras_.size()) continue;
             cameras_[size_t(f.camera)].coverage.add(f.corners);
             cameras_[size_t(f.camera)].saved.push_back(f.corners);
+            cameras_of_set[f.set].push_back(f.camera);
         }
+        neighbours_ = ring_neighbours(int(cameras_.size()));
+        shared_.assign(neighbours_.size(), 0);
+        for (const auto& set : cameras_of_set) count_shared(set.second);
         if (o.resume && store_->sets())
             console_.message("resuming " + o.dir + ": " + std::to_string(store_->sets()) + " sets saved before");
         if (mode_ == Mode::free_running && rig_.size() > 1)
@@ -299,10 +306,13 @@ private:
             return false;
         }
         const int number = store_->save(keep);
+        std::vector<int> saw;
         for (const FrameToSave& s : keep) {
             cameras_[size_t(s.camera)].coverage.add(s.corners);
             cameras_[size_t(s.camera)].saved.push_back(s.corners);
+            saw.push_back(s.camera);
         }
+        count_shared(saw);
         console_.message(line + "  -> saved as set " + std::to_string(number));
         return true;
     }
@@ -334,6 +344,25 @@ private:
         return true;
     }
 
+    // A rig is calibrated from the sets neighbouring cameras saw together
+    // (docs/rig.md): count them per pair of the ring.
+    void count_shared(const std::vector<int>& cameras)
+    {
+        auto saw = [&](int k) { return std::find(cameras.begin(), cameras.end(), k) != cameras.end(); };
+        for (size_t i = 0; i < neighbours_.size(); ++i)
+            if (saw(neighbours_[i][0]) && saw(neighbours_[i][1])) ++shared_[i];
+    }
+
+    // "sets seen by both neighbours: 0-1 12, 1-2 9, 2-0 4"
+    std::string shared_line() const
+    {
+        std::string line = "sets seen by both neighbours:";
+        for (size_t i = 0; i < neighbours_.size(); ++i)
+            line += (i ? ", " : " ") + std::to_string(neighbours_[i][0]) + "-" + std::to_string(neighbours_[i][1]) +
+                    " " + std::to_string(shared_[i]);
+        return line;
+    }
+
     bool all_enough() const
     {
         for (const Camera& c : cameras_)
@@ -355,6 +384,7 @@ private:
                 block += head + ": " + format_line(p);
             if (block.back() != '\n') block += '\n';
         }
+        if (!neighbours_.empty()) block += shared_line() + "\n";
         console_.status(block, important);
     }
 
@@ -370,6 +400,12 @@ private:
             console_.message("calibrate camera " + std::to_string(k) + ": axcam calibrate " +
                              store_->observations_path(int(k)) + " --model noncentral -o " + o_.dir + "/cam" +
                              std::to_string(k) + ".axc");
+        if (cameras_.size() > 1) {
+            console_.message(shared_line());
+            std::string files;
+            for (size_t k = 0; k < cameras_.size(); ++k) files += " " + store_->observations_path(int(k));
+            console_.message("calibrate the cameras together: axcam calibrate --rig" + files + " -o " + o_.dir + "/rig");
+        }
     }
 
     const CaptureOptions& o_;
@@ -381,6 +417,8 @@ private:
     std::unique_ptr<GpioEdgeInput> edges_;
     std::unique_ptr<SessionStore> store_;
     std::vector<Camera> cameras_;
+    std::vector<CameraPair> neighbours_;  // the ring's pairs (none for one camera)
+    std::vector<int> shared_;             // sets saved by both cameras of each pair
     int64_t last_press_ns_ = INT64_MIN / 2;
     bool announced_ = false;
     bool waiting_ = false;  // strobe: stale edges dropped, waiting for a new one

@@ -48,6 +48,9 @@ const char* const capture_help =
     "  --image-circle R   image-circle radius for the coverage bars, px (min(W, H) / 2)\n"
     "  --no-detect        keep every frame set (no chart search)\n"
     "  --calibrate MODEL  when done, calibrate each camera: DIR/camK.axc (ocam, central, noncentral)\n"
+    "  --calibrate rig[:MODEL]  when done, calibrate the cameras together (axcam calibrate\n"
+    "                     --rig; model noncentral unless given): DIR/rig/cam<k>.axc with each\n"
+    "                     camera's pose, DIR/rig/rig.json, DIR/rig/rig_report.json\n"
     "  --force            with --calibrate: write a calibration that fails the result gate\n"
     "                     (as axcam calibrate --force)\n"
     "Exit status: 0 done, 1 stopped by an error (frames saved before are kept), 130 Ctrl-C.\n";
@@ -98,6 +101,46 @@ void list_cameras(const std::vector<std::string>& paths)
 
 }  // namespace
 
+// Each camera alone: DIR/camK.axc and DIR/camK.report.json.
+static int calibrate_captured_cameras(const Args& a, const capture::CaptureOptions& o, ModelKind model)
+{
+    int status = 0;
+    for (size_t k = 0; k < o.devices.size(); ++k) {
+        Args c;
+        c.positional.push_back(o.dir + "/cam" + std::to_string(k) + "/observations.json");
+        c.options["model"] = to_string(model);
+        c.options["output"] = o.dir + "/cam" + std::to_string(k) + ".axc";
+        c.options["report"] = o.dir + "/cam" + std::to_string(k) + ".report.json";
+        if (a.has("force")) c.options["force"] = "";
+        std::printf("== calibrating camera %zu\n", k);
+        try {
+            if (cmd_calibrate(c) != 0) status = 1;
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "axcam capture: camera %zu: %s\n", k, e.what());
+            status = 1;
+        }
+    }
+    return status;
+}
+
+// The cameras together: axcam calibrate --rig DIR -o DIR/rig.
+static int calibrate_captured_rig(const Args& a, const std::string& dir, ModelKind model)
+{
+    Args c;
+    c.positional.push_back(dir);
+    c.options["rig"] = "";
+    c.options["model"] = to_string(model);
+    c.options["output"] = dir + "/rig";
+    if (a.has("force")) c.options["force"] = "";
+    std::printf("== calibrating the rig\n");
+    try {
+        return cmd_calibrate_rig(c);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "axcam capture: the rig: %s\n", e.what());
+        return 1;
+    }
+}
+
 int cmd_capture(const Args& a)
 {
     if (a.has("list")) {
@@ -132,28 +175,19 @@ int cmd_capture(const Args& a)
     o.frame_timeout_ms = integer(a, "timeout-ms", o.frame_timeout_ms, 1, 3600000);
     o.circle_radius_px = a.number("image-circle", 0);
     o.detect = !a.has("no-detect");
-    const ModelKind model = kind_option(a, "calibrate", ModelKind::noncentral);  // used with --calibrate only
+    // --calibrate MODEL (each camera alone) or rig[:MODEL] (together); checked before capturing
+    const std::string calibrate = a.get("calibrate");
+    const bool rig = calibrate == "rig" || calibrate.rfind("rig:", 0) == 0;
+    Args model_option;
+    if (a.has("calibrate")) model_option.options["calibrate"] = rig ? (calibrate.size() > 4 ? calibrate.substr(4) : "noncentral") : calibrate;
+    const ModelKind model = kind_option(model_option, "calibrate", ModelKind::noncentral);
+    if (rig && o.devices.size() < 2)
+        throw std::invalid_argument("capture: --calibrate rig needs two or more cameras (--device A,B,...)");
 
     capture::install_interrupt_handler();
     const capture::CaptureResult r = capture::run_capture(o, capture::system_io(), stderr);
     if (r.exit_code != 0 || !a.has("calibrate")) return r.exit_code;
-    int status = 0;
-    for (size_t k = 0; k < o.devices.size(); ++k) {
-        Args c;
-        c.positional.push_back(o.dir + "/cam" + std::to_string(k) + "/observations.json");
-        c.options["model"] = to_string(model);
-        c.options["output"] = o.dir + "/cam" + std::to_string(k) + ".axc";
-        c.options["report"] = o.dir + "/cam" + std::to_string(k) + ".report.json";
-        if (a.has("force")) c.options["force"] = "";
-        std::printf("== calibrating camera %zu\n", k);
-        try {
-            if (cmd_calibrate(c) != 0) status = 1;
-        } catch (const std::exception& e) {
-            std::fprintf(stderr, "axcam capture: camera %zu: %s\n", k, e.what());
-            status = 1;
-        }
-    }
-    return status;
+    return rig ? calibrate_captured_rig(a, o.dir, model) : calibrate_captured_cameras(a, o, model);
 }
 
 const Command capture_command = {
