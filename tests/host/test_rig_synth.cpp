@@ -298,13 +298,13 @@ void test_bad_options(void**)
         const char* message;
     } cases[] = {
         {"--rig ring:0", "3..64"},
-        {"--rig ring:1", "3..64"},
+        {"--rig ring:1", "--rig 'ring:1': ring:N needs N, the number of cameras, 3..64 (two: stereo), got '1'"},
         {"--rig ring:2", "3..64"},
         {"--rig ring:65", "3..64"},
         {"--rig ring:x", "ring:N needs N"},
         {"--rig ring:6.5", "ring:N needs N"},
         {"--rig ring", "ring:N needs N"},
-        {"--rig ring:6:-5", "radius must be in (0, 5000] mm, got '-5'"},
+        {"--rig ring:6:-5", "--rig 'ring:6:-5': the radius must be in (0, 5000] mm, got '-5'"},
         {"--rig ring:6:abc", "radius must be in"},
         {"--rig ring:6:60:1", "--rig expects ring:N"},
         {"--rig stereo:0", "baseline must be in (0, 10000] mm, got '0'"},
@@ -329,6 +329,11 @@ void test_bad_options(void**)
     const Run r = run_axcam("synth --rig ring:6");
     assert_int_equal(r.status, 2);
     assert_true(r.out.find("-o DIR is required") != std::string::npos);
+    // test sets that no three cameras see: exit 1, nothing written
+    const Run far = run_axcam("synth --rig ring:3 --distance 5:6 -o " + out);
+    assert_int_equal(far.status, 1);
+    assert_true(far.out.find("cannot place test sets seen by 3 cameras") != std::string::npos);
+    assert_false(fs::exists(out));
     fs::remove_all(root);
 }
 

@@ -27,7 +27,7 @@ double rig_length_m(const std::string& field, const char* what, double max_mm, c
     double mm = 0;
     const Rejection why = number_rejection(field, &mm);
     if (rejected(why) || !(mm > 0 && mm <= max_mm))
-        throw std::invalid_argument("--rig " + spec + ": the " + what + " must be in (0, " + fmt("%g", max_mm) +
+        throw std::invalid_argument("--rig '" + spec + "': the " + what + " must be in (0, " + fmt("%g", max_mm) +
                                     "] mm, got '" + field + "'");
     return mm / 1000;
 }
@@ -46,7 +46,7 @@ void set_rig(const std::string& spec, RigSynthOptions& o)
                                                                     ", got '" + spec + "'");
     double n = 0;
     if (f.size() < 2 || rejected(number_rejection(f[1], &n)) || !whole_in(n, 3, 64))
-        throw std::invalid_argument("--rig " + spec + ": ring:N needs N, the number of cameras, 3..64 (two: stereo), "
+        throw std::invalid_argument("--rig '" + spec + "': ring:N needs N, the number of cameras, 3..64 (two: stereo), "
                                     "got '" + (f.size() < 2 ? "" : f[1]) + "'");
     o.layout = RigLayout::ring;
     o.cameras = int(n);
