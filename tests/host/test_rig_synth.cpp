@@ -317,6 +317,7 @@ void test_bad_options(void**)
         {"--rig ring:6 --views 0", "--views expects a whole number"},
         {"--rig ring:6 --test-sets -1", "--test-sets expects a whole number"},
         {"--rig ring:6 --distance 0.05:1", "min distance"},
+        {"--rig stereo --distance 0:0", "min distance"},
         {"--rig ring:6 --noise -1", "noise must be >= 0"},
         {"--rig ring:6 --render png", "--render: charuco or checkerboard"},
     };

@@ -7,6 +7,7 @@
 #include <functional>
 #include <stdexcept>
 
+#include "core/format.hpp"
 #include "core/rng.hpp"
 #include "sim/truth_lens.hpp"
 
@@ -102,8 +103,8 @@ void check(const RigSynthOptions& o)
     if (o.sets < 1 || o.test_sets < 0) throw std::invalid_argument("synth: a rig needs >= 1 set and >= 0 test sets");
     if (!(o.min_distance_m > camera_distance(o) && o.min_distance_m <= o.max_distance_m) ||
         !std::isfinite(o.max_distance_m))
-        throw std::invalid_argument("synth: the rig needs " + std::to_string(camera_distance(o)) +
-                                    " m (the cameras' distance from its centre) < min distance <= max distance");
+        throw std::invalid_argument("synth: a rig needs " + fmt("%g", camera_distance(o)) +
+                                    " m (its cameras' distance from its centre) < min distance <= max distance");
 }
 
 // fisheye185 made camera k's own: focal length, principal point, the shape of
@@ -268,7 +269,7 @@ RigSynthOptions resolved(const RigSynthOptions& in)
     const bool ring = o.layout == RigLayout::ring;
     if (o.sets == 0) o.sets = ring ? 8 * o.cameras : 36;
     if (o.test_sets < 0) o.test_sets = ring ? 2 * o.cameras : 12;
-    if (o.min_distance_m == 0 && o.max_distance_m == 0) {
+    if (o.min_distance_m < 0 && o.max_distance_m < 0) {
         o.min_distance_m = camera_distance(o) + 0.29;
         o.max_distance_m = camera_distance(o) + 1.44;
     }

@@ -24,9 +24,10 @@ struct RigSynthOptions {
     double baseline_m = 0.12;  // stereo: along x, camera 1 to the right
     int sets = 0;              // chart placements; 0: 8 per camera (ring), 36 (stereo)
     int test_sets = -1;        // held-out placements; -1: 2 per camera (ring), 12 (stereo)
-    // Rig centre to board centre, metres; 0: from the cameras' distance r to
-    // the rig centre, r + 0.29 to r + 1.44 (0.35 to 1.5 m for the default ring).
-    double min_distance_m = 0, max_distance_m = 0;
+    // Rig centre to board centre, metres; both negative: from the cameras'
+    // distance r to the rig centre, r + 0.29 to r + 1.44 (0.35 to 1.5 m for
+    // the default ring).
+    double min_distance_m = -1, max_distance_m = -1;
     // The board, noise, seed, tilt, min_corners and test points per depth of
     // each camera's views (its lens, views, distances and held-out views are
     // not used).
