@@ -22,6 +22,7 @@ extern "C" {
 }
 #include "support/host_asserts.hpp"
 #include "support/run_axcam.hpp"
+#include "support/temp_dir.hpp"
 
 #include "io/json_io.hpp"
 #include "io/rig_files.hpp"
@@ -243,19 +244,12 @@ std::map<std::string, std::string> tree(const fs::path& dir)
     return out;
 }
 
-fs::path make_temp()
-{
-    std::string t = (fs::temp_directory_path() / "axcam-rig-synth-XXXXXX").string();
-    assert_non_null(mkdtemp(t.data()));
-    return t;
-}
-
 // The files: same seed, same bytes; another seed, other bytes; every file
 // read back as its reader sees it.
 void test_files_and_determinism(void**)
 {
-    const fs::path root = make_temp();
-    const std::string a = (root / "a").string(), b = (root / "b").string(), c = (root / "c").string();
+    const TempDir root("axcam-rig-synth");
+    const std::string a = root.file("a"), b = root.file("b"), c = root.file("c");
     const Run ra = run_axcam("synth --rig ring:4 --seed 9 -o " + a);
     assert_int_equal(ra.status, 0);
     assert_true(ra.out.find("sets shared by neighbours: cam0-cam1") != std::string::npos);
@@ -285,14 +279,13 @@ void test_files_and_determinism(void**)
     const RigSynthResult r = synthesize_rig(o);
     assert_int_equal(r.truth.sets.size(), truth.sets.size());
     assert_near(r.truth.sets[5].pose.t[2], truth.sets[5].pose.t[2], 1e-15);
-    fs::remove_all(root);
 }
 
 // Bad --rig values and options that do not apply: exit 2 naming the option, nothing written.
 void test_bad_options(void**)
 {
-    const fs::path root = make_temp();
-    const std::string out = (root / "out").string();
+    const TempDir root("axcam-rig-synth");
+    const std::string out = root.file("out");
     const struct {
         const char* args;
         const char* message;
@@ -335,7 +328,6 @@ void test_bad_options(void**)
     assert_int_equal(far.status, 1);
     assert_true(far.out.find("cannot place test sets seen by 3 cameras") != std::string::npos);
     assert_false(fs::exists(out));
-    fs::remove_all(root);
 }
 
 }  // namespace
