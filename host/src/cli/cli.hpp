@@ -134,5 +134,7 @@ extern const Command synth_command, detect_command, calibrate_command, report_co
 
 // capture --calibrate calibrates the session it has just taken.
 int cmd_calibrate(const Args& a);
+// eval --rig: a rig's array test (cli/cmd_rig_eval.cpp).
+int cmd_eval_rig(const Args& a);
 
 }  // namespace axcam::cli
