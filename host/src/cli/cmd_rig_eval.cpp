@@ -251,19 +251,20 @@ std::vector<std::string> test_files(const Args& a, size_t cameras)
     if (a.has("test")) files.push_back(a.get("test"));
     files.insert(files.end(), a.positional.begin(), a.positional.end());
     if (files.size() != cameras)
-        throw std::invalid_argument("eval --rig: --test takes one test observations file per camera: " +
-                                    std::to_string(files.size()) + " given, the rig has " + std::to_string(cameras));
+        throw std::invalid_argument("--test takes one test observations file per camera of the rig: " +
+                                    std::to_string(files.size()) + " given, " + a.get("rig") + " has " +
+                                    std::to_string(cameras) + " cameras");
     return files;
 }
 
 void check_usage(const Args& a)
 {
-    if (!a.has("rig")) throw std::invalid_argument("eval: --test and --neighbours go with --rig OUTDIR");
-    if (a.has("report")) throw std::invalid_argument("eval --rig: --report is for one camera (eval CAM.axc)");
+    if (!a.has("rig")) throw std::invalid_argument("--test and --neighbours go with --rig OUTDIR");
+    if (a.has("report")) throw std::invalid_argument("--report is for one camera (axcam eval CAM.axc), not with --rig");
     if (a.has("truth") == a.has("test"))
-        throw std::invalid_argument("eval --rig OUTDIR: give --truth DIR or --test OBS_0.json OBS_1.json ..., one of them");
+        throw std::invalid_argument("--rig OUTDIR takes --truth DIR or --test OBS_0.json OBS_1.json ..., one of them");
     if (a.has("truth") && !a.positional.empty())
-        throw std::invalid_argument("eval --rig OUTDIR --truth DIR: unexpected argument '" + a.positional[0] + "'");
+        throw std::invalid_argument("unexpected argument '" + a.positional[0] + "' (--rig OUTDIR --truth DIR takes none)");
 }
 
 template <typename Camera>
