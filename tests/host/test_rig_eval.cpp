@@ -6,15 +6,20 @@
 // rig's poses against the truth, and a calibrated camera's pose convention.
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <memory>
 #include <random>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "axcam.h"
 #include "report/rig_eval.hpp"
 #include "sim/truth_lens.hpp"
+#include "support/run_axcam.hpp"
 
 // CMocka last: its macros (fail, ...) clash with the C++ library.
 #include <cstdarg>
@@ -26,6 +31,8 @@ extern "C" {
 }
 
 using namespace axcam;
+namespace fs = std::filesystem;
+using nlohmann::json;
 
 namespace {
 
@@ -375,6 +382,122 @@ void test_calibrated_camera_uses_its_pose(void**)
     assert_false(camera.project(behind, uv));
 }
 
+
+// ---- axcam eval --rig on a synthetic ring of 6 calibrated together -----------------------
+
+std::string dir;  // this run's own folder (mkdtemp), removed at the end
+
+std::string at(const std::string& name) { return dir + "/" + name; }
+
+Run run(const std::string& args)
+{
+    const Run r = run_axcam(args);
+    std::printf("$ axcam %s\n%s", args.c_str(), r.out.c_str());
+    return r;
+}
+
+bool says(const Run& r, const std::string& s) { return r.out.find(s) != std::string::npos; }
+
+json read_json(const std::string& path)
+{
+    std::ifstream in(path);
+    return json::parse(in);
+}
+
+std::string test_files()
+{
+    std::string files;
+    for (int k = 0; k < 6; ++k) files += " " + at("R/cam" + std::to_string(k) + "/test_observations.json");
+    return files;
+}
+
+int setup_rig(void**)
+{
+    std::string t = (fs::temp_directory_path() / "axcam_rig_eval_XXXXXX").string();
+    if (!mkdtemp(t.data())) return -1;
+    dir = t;
+    if (run("synth --rig ring:6 --seed 2 -o " + at("R")).status != 0) return -1;
+    return run("calibrate --rig " + at("R") + " -o " + at("out")).status == 0 ? 0 : -1;
+}
+
+int teardown_rig(void**)
+{
+    fs::remove_all(dir);
+    return 0;
+}
+
+// With the truth: the poses, the array test near its floor, every number in --json.
+void test_eval_rig_with_truth(void**)
+{
+    const Run r = run("eval --rig " + at("out") + " --truth " + at("R") + " --json " + at("e.json"));
+    assert_int_equal(r.status, 0);
+    assert_true(says(r, "true cameras (floor)") && says(r, "camera poses (camera -> rig) against the truth"));
+    const json e = read_json(at("e.json"));
+    const json& a = e["array_test"];
+    assert_true(a["count"].get<int>() > 100);
+    assert_true(a["mean"].get<double>() < 2 && e["floor"]["mean"].get<double>() < 2);
+    assert_true(a["mean"].get<double>() > 0.5 * e["floor"]["mean"].get<double>());
+    assert_true(e["poses"]["rotation_deg"]["max"].get<double>() < 0.2);
+    assert_true(e["poses"]["translation_mm"]["max"].get<double>() < 2);
+    assert_int_equal(int(e["poses"]["cameras"].size()), 6);
+    assert_int_equal(int(e["pairs"].size()), 6);
+    // --test with the same files: the same test, without truth
+    const Run t = run("eval --rig " + at("out") + " --test" + test_files() + " --json " + at("t.json"));
+    assert_int_equal(t.status, 0);
+    const json j = read_json(at("t.json"));
+    assert_int_equal(j["array_test"]["count"].get<int>(), a["count"].get<int>());
+    assert_true(j["floor"].is_null() && !j.contains("poses"));
+}
+
+// A pair that predicts nothing next to one that does: n/a in the text, null
+// in the JSON; no pair that predicts anything: exit 1, no file.
+void test_eval_rig_over_nothing(void**)
+{
+    const Run r = run("eval --rig " + at("out") + " --truth " + at("R") + " --neighbours 0-1,0-3 --json " +
+                      at("n.json"));
+    assert_int_equal(r.status, 0);
+    const json e = read_json(at("n.json"));
+    const json& opposite = e["pairs"][1];
+    assert_int_equal(opposite["count"].get<int>(), 0);
+    assert_true(opposite["mean"].is_null() && opposite["under_1px_pct"].is_null());
+    assert_true(says(r, "cam0-cam3                    n/a       n/a       n/a       n/a       n/a  0"));
+    const Run none = run("eval --rig " + at("out") + " --truth " + at("R") + " --neighbours 0-3,1-4 --json " +
+                         at("none.json"));
+    assert_int_equal(none.status, 1);
+    assert_true(says(none, "nothing could be measured: no neighbouring pair detected any of the"));
+    assert_false(fs::exists(at("none.json")));
+}
+
+// Usage errors exit 2 before anything is read; a camera that is not the rig's exits 1, named.
+void test_eval_rig_refuses(void**)
+{
+    const std::string rig = "eval --rig " + at("out");
+    assert_int_equal(run(rig).status, 2);
+    assert_int_equal(run(rig + " --test " + at("R/cam0/test_observations.json")).status, 2);
+    assert_int_equal(run(rig + " --truth " + at("R") + " --neighbours 0-6").status, 2);
+    assert_int_equal(run(rig + " --truth " + at("R") + " --neighbours 1-0,0-1").status, 2);
+    assert_int_equal(run("eval --neighbours 0-1 --truth " + at("R")).status, 2);
+    // camera 1 without its pose
+    axc_params p;
+    assert_int_equal(axc_params_read_file(&p, at("out/cam1.axc").c_str()), AXC_OK);
+    p.has_pose = 0;
+    fs::create_directories(at("nopose"));
+    for (int k = 0; k < 6; ++k)
+        fs::copy_file(at("out/cam" + std::to_string(k) + ".axc"), at("nopose/cam" + std::to_string(k) + ".axc"));
+    fs::copy_file(at("out/rig.json"), at("nopose/rig.json"));
+    assert_int_equal(axc_params_write_file(&p, at("nopose/cam1.axc").c_str()), AXC_OK);
+    const Run r = run("eval --rig " + at("nopose") + " --truth " + at("R"));
+    assert_int_equal(r.status, 1);
+    assert_true(says(r, "nopose/cam1.axc: has no rig pose"));
+    // the test observations of a camera of another size, in camera 5's place
+    assert_int_equal(run("synth --lens fullframe16mm --views 3 -o " + at("ff")).status, 0);
+    std::string files = test_files();
+    files = files.substr(0, files.rfind(' ')) + " " + at("ff/observations.json");
+    const Run other = run(rig + " --test" + files);
+    assert_int_equal(other.status, 1);
+    assert_true(says(other, "ff/observations.json: its images are 3000x2000 px, ") &&
+                says(other, "the test observations of another camera?"));
+}
 }  // namespace
 
 int main()
@@ -390,5 +513,10 @@ int main()
         cmocka_unit_test(test_pose_errors),
         cmocka_unit_test(test_calibrated_camera_uses_its_pose),
     };
-    return cmocka_run_group_tests(tests, nullptr, nullptr);
+    const struct CMUnitTest cli_tests[] = {
+        cmocka_unit_test(test_eval_rig_with_truth),
+        cmocka_unit_test(test_eval_rig_over_nothing),
+        cmocka_unit_test(test_eval_rig_refuses),
+    };
+    return cmocka_run_group_tests(tests, nullptr, nullptr) | cmocka_run_group_tests(cli_tests, setup_rig, teardown_rig);
 }

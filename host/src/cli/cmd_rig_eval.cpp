@@ -4,6 +4,7 @@
 // rig's truth is given.
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <set>
 #include <stdexcept>
@@ -92,6 +93,14 @@ Observations read_test(const std::string& file, const CalibratedRig& rig, size_t
                                  std::to_string(o.image_height) + " px, " + rig.files[k] + "'s " +
                                  std::to_string(p.image_width) + "x" + std::to_string(p.image_height) +
                                  ": the test observations of another camera?");
+    std::map<std::string, size_t> names;  // a view's name is its set: once in a file
+    for (size_t i = 0; i < o.views.size(); ++i) {
+        const auto seen = names.emplace(o.views[i].name, i);
+        if (!seen.second)
+            throw std::runtime_error(file + ": views[" + std::to_string(i) + "] has the name of views[" +
+                                     std::to_string(seen.first->second) + "], '" + o.views[i].name +
+                                     "': a set is one view in each camera");
+    }
     return o;
 }
 
