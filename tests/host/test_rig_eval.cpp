@@ -30,6 +30,8 @@ extern "C" {
 #include <cmocka.h>
 }
 
+#include "support/temp_dir.hpp"  // uses CMocka's fail_msg
+
 using namespace axcam;
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -385,9 +387,9 @@ void test_calibrated_camera_uses_its_pose(void**)
 
 // ---- axcam eval --rig on a synthetic ring of 6 calibrated together -----------------------
 
-std::string dir;  // this run's own folder (mkdtemp), removed at the end
+std::unique_ptr<TempDir> dir;  // this run's own folder, removed at the end
 
-std::string at(const std::string& name) { return dir + "/" + name; }
+std::string at(const std::string& name) { return dir->file(name); }
 
 Run run(const std::string& args)
 {
@@ -413,16 +415,14 @@ std::string test_files()
 
 int setup_rig(void**)
 {
-    std::string t = (fs::temp_directory_path() / "axcam_rig_eval_XXXXXX").string();
-    if (!mkdtemp(t.data())) return -1;
-    dir = t;
+    dir = std::make_unique<TempDir>("axcam-rig-eval");
     if (run("synth --rig ring:6 --seed 2 -o " + at("R")).status != 0) return -1;
     return run("calibrate --rig " + at("R") + " -o " + at("out")).status == 0 ? 0 : -1;
 }
 
 int teardown_rig(void**)
 {
-    fs::remove_all(dir);
+    dir.reset();
     return 0;
 }
 
