@@ -147,5 +147,7 @@ int cmd_calibrate(const Args& a);
 // calibrate --rig (cmd_rig_calibrate.cpp), with calibrate's model options.
 int cmd_calibrate_rig(const Args& a);
 CalibrationOptions calibration_options(const Args& a);
+// eval --rig: a rig's array test (cli/cmd_rig_eval.cpp).
+int cmd_eval_rig(const Args& a);
 
 }  // namespace axcam::cli
