@@ -114,7 +114,7 @@ HOST_TEST_OBJ := $(patsubst %,%.o,$(HOST_TEST_BIN))
 # gate's, eval's and the outputs' paths also run there through the
 # hostile-input suite).
 SAN_HEAVY_TESTS := test_end_to_end test_rcc test_distortion_centre test_images_to_calibration test_compare \
-                   test_result_gate test_eval test_cli_outputs
+                   test_result_gate test_eval test_cli_outputs test_rig_accuracy
 HOST_TEST_RUN := $(if $(filter 1,$(SAN_QUICK)),$(filter-out $(addprefix %/,$(SAN_HEAVY_TESTS)),$(HOST_TEST_BIN)),$(HOST_TEST_BIN))
 
 host-tool-test: $(AXCAM_BIN) $(EMUL_PRELOAD) $(HOST_TEST_RUN)

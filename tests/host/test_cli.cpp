@@ -366,7 +366,7 @@ void test_unknown_options_are_refused(void**)
         {"calibrate " + d + "/observations.json --modle central -o " + d + "/x.axc",
          "unknown option --modle (did you mean --model?); options: --board, --centre, --compare,"},
         {"info " + d + "/cam.axc --jsno", "unknown option --jsno (did you mean --json?); options: --json"},
-        {"project " + d + "/cam.axc -o " + d + "/p.txt", "unknown option -o; options: none"},  // stdout only
+        {"project " + d + "/cam.axc -o " + d + "/p.txt", "unknown option -o; options: --rig"},  // stdout only
         {"eval " + d + "/cam.axc -x", "unknown option -x"},                                      // one dash too
     });
 }

@@ -48,9 +48,9 @@ const char* const capture_help =
     "  --image-circle R   image-circle radius for the coverage bars, px (min(W, H) / 2)\n"
     "  --no-detect        keep every frame set (no chart search)\n"
     "  --calibrate MODEL  when done, calibrate each camera: DIR/camK.axc (ocam, central, noncentral)\n"
-    "  --calibrate rig[:MODEL]  when done, calibrate the cameras together (axcam calibrate\n"
-    "                     --rig; model noncentral unless given): DIR/rig/cam<k>.axc with each\n"
-    "                     camera's pose, DIR/rig/rig.json, DIR/rig/rig_report.json\n"
+    "  --calibrate rig[:MODEL]  when done, calibrate the cameras together as one rig (model\n"
+    "                     noncentral unless given): DIR/rig/cam<k>.axc with each camera's\n"
+    "                     pose, DIR/rig/rig.json, DIR/rig/rig_report.json (docs/rig.md)\n"
     "  --force            with --calibrate: write a calibration that fails the result gate\n"
     "                     (as axcam calibrate --force)\n"
     "Exit status: 0 done, 1 stopped by an error (frames saved before are kept), 130 Ctrl-C.\n";

@@ -2,6 +2,7 @@
 // calibrated together (calib/rig_calibration.hpp); writes OUTDIR/cam<k>.axc
 // (each with its pose camera -> rig), OUTDIR/rig.json and
 // OUTDIR/rig_report.json, all or none.
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -16,6 +17,8 @@
 #include "core/rig.hpp"
 #include "io/json_io.hpp"
 #include "io/rig_files.hpp"
+#include "report/plot.hpp"
+#include "report/rig_figures.hpp"
 
 #include "cli/cli.hpp"
 
@@ -144,6 +147,29 @@ void print_table(const RigResult& r)
     }
 }
 
+// Each used set's chart centre in the rig frame: the mean chart point of its
+// corners (in the first camera's view of it) through the set's pose.
+std::vector<std::array<double, 3>> chart_centres(const RigResult& r, const std::vector<Observations>& obs)
+{
+    std::vector<std::array<double, 3>> centres;
+    for (const RigSetResult& s : r.sets) {
+        if (!s.used) continue;
+        double X = 0, Y = 0;
+        size_t n = 0;
+        for (const Observations& o : obs) {
+            for (const View& v : o.views)
+                if (v.name == s.name)
+                    for (const Corner& c : v.corners) X += c.X, Y += c.Y, ++n;
+            if (n) break;
+        }
+        if (!n) continue;
+        double P[3];
+        s.pose.chart_to_camera(X / double(n), Y / double(n), P);  // chart -> rig
+        centres.push_back({P[0], P[1], P[2]});
+    }
+    return centres;
+}
+
 }  // namespace
 
 int cmd_calibrate_rig(const Args& a)
@@ -172,6 +198,9 @@ int cmd_calibrate_rig(const Args& a)
     rig.neighbours = ring_neighbours((int)r.cameras.size());
     write_rig(outputs, (dir / "rig.json").string(), rig);
     outputs.add((dir / "rig_report.json").string(), report_json(r, ro.calibration).dump(2) + "\n");
+    std::vector<Pose> poses;
+    for (const RigCameraResult& c : r.cameras) poses.push_back(c.pose);
+    plot::save_png(outputs, (dir / "rig_top.png").string(), rig_top_view(poses, chart_centres(r, obs)));
     outputs.commit();
     print_table(r);
     size_t used = 0;

@@ -13,7 +13,10 @@
 
 #include "core/format.hpp"
 #include "core/rig.hpp"
+#include "core/format.hpp"
 #include "io/json_io.hpp"
+#include "report/plot.hpp"
+#include "report/rig_figures.hpp"
 #include "io/rig_files.hpp"
 #include "report/rig_eval.hpp"
 #include "cli/cli.hpp"
@@ -268,7 +271,8 @@ std::vector<std::string> test_files(const Args& a, size_t cameras)
 
 void check_usage(const Args& a)
 {
-    if (!a.has("rig")) throw std::invalid_argument("--test and --neighbours go with --rig OUTDIR");
+    if (!a.has("rig")) throw std::invalid_argument("--test, --neighbours and --plot go with --rig OUTDIR");
+    refuse_same_outputs(a, {"json", "plot"});
     if (a.has("report")) throw std::invalid_argument("--report is for one camera (axcam eval CAM.axc), not with --rig");
     if (a.has("truth") == a.has("test"))
         throw std::invalid_argument("--rig OUTDIR takes --truth DIR or --test OBS_0.json OBS_1.json ..., one of them");
@@ -282,6 +286,23 @@ std::vector<const ArrayCamera*> pointers(const std::vector<std::unique_ptr<Camer
     std::vector<const ArrayCamera*> out;
     for (const auto& c : cameras) out.push_back(c.get());
     return out;
+}
+
+// ---- --plot ------------------------------------------------------------------------------
+
+std::vector<PairErrorBar> pair_bars(const ArrayTest& t, const CalibratedRig& rig)
+{
+    std::vector<PairErrorBar> bars;
+    for (const PairErrors& p : t.pairs)
+        bars.push_back({rig.name(p.pair[0]) + "-" + rig.name(p.pair[1]), p.errors.px.mean, p.errors.px.p90,
+                        p.errors.px.count});
+    return bars;
+}
+
+std::string pair_title(const ArrayTest& t)
+{
+    return "array test per neighbouring pair: " + std::to_string(t.all.px.count) + " predictions, average " +
+           fmt("%.3f", t.all.px.mean) + " px";
 }
 
 }  // namespace
@@ -314,11 +335,10 @@ int cmd_eval_rig(const Args& a)
     const ArrayTest t = array_test(pointers(rig.cameras), test, neighbours);
     print_array_test(t, floor.get(), rig);
     if (!t.all.px.count) throw std::runtime_error(nothing_measured(t, rig.params.size()));
-    if (a.has("json")) {
-        OutputSet outputs;
-        outputs.add(a.get("json"), rig_json(t, floor.get(), poses.get(), rig).dump(2) + "\n");
-        outputs.commit();
-    }
+    OutputSet outputs;  // --json and --plot together, or neither
+    if (a.has("json")) outputs.add(a.get("json"), rig_json(t, floor.get(), poses.get(), rig).dump(2) + "\n");
+    if (a.has("plot")) plot::save_png(outputs, a.get("plot"), pair_error_figure(pair_bars(t, rig), pair_title(t)));
+    outputs.commit();
     warn_partial("calibrated cameras", t.all);
     if (floor) warn_partial("true cameras", floor->all);
     return 0;

@@ -187,7 +187,7 @@ const char* const eval_help =
     "  nothing is n/a (null in OUT.json), and a camera that projects none of the truth's\n"
     "  points exits 1 (docs/measurements.md).\n"
     "usage: axcam eval --rig OUTDIR (--truth DIR | --test OBS_0.json OBS_1.json ...)\n"
-    "                  [--neighbours 0-1,1-2,...] [--json OUT.json]\n"
+    "                  [--neighbours 0-1,1-2,...] [--json OUT.json] [--plot PAIRS.png]\n"
     "  The array test of a calibrated rig (OUTDIR/rig.json and its cameras' files;\n"
     "  Tezaur et al. Table 2, docs/rig.md): each chart corner of the test sets detected\n"
     "  by 3 or more cameras is triangulated from each neighbouring pair that detected it\n"
@@ -196,7 +196,8 @@ const char* const eval_help =
     "  observations DIR/<camera>/test_observations.json, the camera poses against the\n"
     "  true ones, and the same test with the true cameras (the floor). --test: one test\n"
     "  observations file per camera, in rig.json's order. --neighbours: the pairs that\n"
-    "  triangulate, instead of rig.json's. Exits 1 when no prediction could be made.\n";
+    "  triangulate, instead of rig.json's. --plot: the average and 90th percentile per\n"
+    "  neighbouring pair, as a PNG. Exits 1 when no prediction could be made.\n";
 
 // ---- --report REPORT.json: the calibration's poses ------------------------------
 
@@ -403,7 +404,7 @@ static json evaluation_json(const Evaluation& e, bool with_poses, size_t heldout
 
 int cmd_eval(const Args& a)
 {
-    if (a.has("rig") || a.has("test") || a.has("neighbours")) return cmd_eval_rig(a);
+    if (a.has("rig") || a.has("test") || a.has("neighbours") || a.has("plot")) return cmd_eval_rig(a);
     if (a.positional.size() != 1 || !a.has("truth"))
         throw std::invalid_argument("eval: CAM.axc and --truth DIR expected");
     const axc_params p = read_camera(a.positional[0]);
@@ -432,6 +433,6 @@ int cmd_eval(const Args& a)
 const Command synth_command = {"synth", synth_help, cmd_synth, {},
                                {"board", "dense", "distance", "lens", "noise", "output", "patterns", "render",
                                 "rig", "seed", "square", "test-sets", "tilt", "views"}};
-const Command eval_command = {"eval", eval_help, cmd_eval, {}, {"json", "neighbours", "report", "rig", "test", "truth"}};
+const Command eval_command = {"eval", eval_help, cmd_eval, {}, {"json", "neighbours", "plot", "report", "rig", "test", "truth"}};
 
 }  // namespace axcam::cli
