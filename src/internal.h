@@ -16,6 +16,10 @@
      (axc__angle_coordinate), the solver's starting guess; guess_step_inverse
      = 1 / guess_step. */
 
+/* 1 if R (row-major) is orthonormal with determinant +1: R R^T = I and
+   det R = 1, each to tolerance (rotation.c); 0 otherwise, NaN included. */
+int axc__is_rotation(const float R[9], float tolerance);
+
 /* The rig pose of the parameters into the model (rig.c): identity without
    one; AXC_E_BAD_POSE for a rotation that is not one or a far translation. */
 int axc__init_pose(axc_model *m, const axc_params *p);

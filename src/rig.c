@@ -22,16 +22,7 @@ int axc__init_pose(axc_model *m, const axc_params *p)
         const int err = axc__f64_to_f32(p->pose.translation[i], &m->translation[i]);
         if (err) return err;
     }
-    const float *R = m->rotation;
-    for (int i = 0; i < 3; ++i)
-        for (int j = i; j < 3; ++j) {
-            const float d = R[3 * i] * R[3 * j] + R[3 * i + 1] * R[3 * j + 1] +
-                            R[3 * i + 2] * R[3 * j + 2] - (i == j ? 1.0f : 0.0f);
-            if (!(fabsf(d) <= POSE_TOLERANCE)) return AXC_E_BAD_POSE;
-        }
-    const float det = R[0] * (R[4] * R[8] - R[5] * R[7]) - R[1] * (R[3] * R[8] - R[5] * R[6]) +
-                      R[2] * (R[3] * R[7] - R[4] * R[6]);
-    if (!(fabsf(det - 1.0f) <= POSE_TOLERANCE)) return AXC_E_BAD_POSE;
+    if (!axc__is_rotation(m->rotation, POSE_TOLERANCE)) return AXC_E_BAD_POSE;
     const float *t = m->translation;
     if (!(t[0] * t[0] + t[1] * t[1] + t[2] * t[2] <= AXC_MAX_SHIFT * AXC_MAX_SHIFT))
         return AXC_E_BAD_POSE;

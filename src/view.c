@@ -31,16 +31,7 @@ int axc_view_check(const axc_view *view)
     if (!(view->focal[0] > 0.0f && view->focal[1] > 0.0f)) return AXC_E_BAD_VIEW;
     /* Orthonormal with determinant +1: R R^T = I and det = +1, each to 1e-4
        (a float rotation built from angles is accurate to about 1e-7). */
-    const float *R = view->rotation;
-    for (int i = 0; i < 3; ++i)
-        for (int j = i; j < 3; ++j) {
-            const float d = R[3 * i] * R[3 * j] + R[3 * i + 1] * R[3 * j + 1] +
-                            R[3 * i + 2] * R[3 * j + 2] - (i == j ? 1.0f : 0.0f);
-            if (!(fabsf(d) <= ROTATION_TOLERANCE)) return AXC_E_BAD_VIEW;
-        }
-    const float det = R[0] * (R[4] * R[8] - R[5] * R[7]) - R[1] * (R[3] * R[8] - R[5] * R[6]) +
-                      R[2] * (R[3] * R[7] - R[4] * R[6]);
-    if (!(fabsf(det - 1.0f) <= ROTATION_TOLERANCE)) return AXC_E_BAD_VIEW;
+    if (!axc__is_rotation(view->rotation, ROTATION_TOLERANCE)) return AXC_E_BAD_VIEW;
     if (view->depth_kind != AXC_DEPTH_INFINITY && !(view->depth > 0.0f)) return AXC_E_BAD_VIEW;
     return AXC_OK;
 }

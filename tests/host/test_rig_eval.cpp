@@ -391,12 +391,7 @@ std::unique_ptr<TempDir> dir;  // this run's own folder, removed at the end
 
 std::string at(const std::string& name) { return dir->file(name); }
 
-Run run(const std::string& args)
-{
-    const Run r = run_axcam(args);
-    std::printf("$ axcam %s\n%s", args.c_str(), r.out.c_str());
-    return r;
-}
+Run run(const std::string& args) { return run_axcam_logged(args); }
 
 bool says(const Run& r, const std::string& s) { return r.out.find(s) != std::string::npos; }
 

@@ -24,3 +24,12 @@ inline Run run_axcam(const std::string& args, const std::string& stdin_path = "/
     const int st = pclose(p);
     return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
 }
+
+// run_axcam, with the command line and what it said printed: a test's log
+// then reads as the session a user would have typed.
+inline Run run_axcam_logged(const std::string& args)
+{
+    const Run r = run_axcam(args);
+    std::printf("$ axcam %s\n%s", args.c_str(), r.out.c_str());
+    return r;
+}
