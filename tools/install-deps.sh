@@ -14,6 +14,13 @@ packages=(
   clang-14 libclang-rt-14-dev
   g++ libceres-dev nlohmann-json3-dev libopencv-dev libgpiod-dev linux-libc-dev python3
 )
+# The rig benchmark's peer only (tools/bench/rig_vs_mrcal.py).
+bench_packages=(mrcal python3-mrcal)
+case "${1:-}" in
+  "") ;;
+  --bench) packages+=("${bench_packages[@]}") ;;
+  *) echo "usage: tools/install-deps.sh [--bench]" >&2; exit 2 ;;
+esac
 
 as_root() { if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi; }
 

@@ -16,6 +16,8 @@
 #                                    (tools/bench/bench_detect.cpp, see below)
 #   make bench-capture               only the capture loop benchmark
 #                                    (tools/bench/bench_capture.cpp, see below)
+#   make bench-rig                   only Axcam's rig calibration against mrcal's
+#                                    (tools/bench/rig_vs_mrcal.py, see below)
 #
 # Timings are printed, never checked: the target succeeds whatever the numbers.
 # SAN=1 builds go to build/bench-san (and measure the sanitizers, not the code).
@@ -40,7 +42,7 @@ BENCH_CFLAGS   ?= $(CSTD) $(OPT) -fno-math-errno -Wall -Wextra
 BENCH_CV_CFLAGS = $(shell pkg-config --cflags $(BENCH_PKG))
 BENCH_CV_LIBS   = $(shell pkg-config --libs $(BENCH_PKG))
 
-.PHONY: bench bench-build bench-calibrate bench-detect bench-capture
+.PHONY: bench bench-build bench-calibrate bench-detect bench-capture bench-rig
 
 # Table and map benchmarks: every other tools/bench/bench_NAME.cpp is one
 # program, build/bench/axcam_bench_NAME, built like bench.cpp (runtime +
@@ -49,13 +51,14 @@ BENCH_TABLE_SRC  := $(sort $(filter-out $(BENCH_CAL_SRC) $(BENCH_DET_SRC) $(BENC
 BENCH_TABLE_BINS := $(patsubst tools/bench/bench_%.cpp,$(BENCH_DIR)/axcam_bench_%,$(BENCH_TABLE_SRC))
 
 # The runtime benchmark first, then tables and maps, then calibration, then
-# chart detection, then the capture loop.
-bench: $(BENCH_BIN) $(BENCH_TABLE_BINS) $(BENCH_CAL_BIN) $(BENCH_DET_BIN) $(BENCH_CAP_BIN) $(EMUL_PRELOAD)
+# chart detection, then the capture loop, then the rig against mrcal.
+bench: $(BENCH_BIN) $(BENCH_TABLE_BINS) $(BENCH_CAL_BIN) $(BENCH_DET_BIN) $(BENCH_CAP_BIN) $(EMUL_PRELOAD) $(AXCAM_BIN)
 	$(BENCH_BIN) $(BENCH_ARGS)
 	@set -e; for b in $(BENCH_TABLE_BINS); do $$b; done
 	$(BENCH_CAL_BIN)
 	$(BENCH_DET_BIN)
 	$(BENCH_CAPTURE_RUN)
+	$(BENCH_RIG_RUN)
 
 bench-build: $(BENCH_BIN) $(BENCH_TABLE_BINS) $(BENCH_CAL_BIN) $(BENCH_DET_BIN) $(BENCH_CAP_BIN)
 
@@ -136,3 +139,20 @@ $(BENCH_DIR)/bench_capture.o: $(BENCH_CAP_SRC) $(HOST_HEADERS)
 $(BENCH_CAP_BIN): $(BENCH_DIR)/bench_capture.o $(HOST_OBJ) $(STATIC_LIB)
 	$(CXX) $(SANFLAGS) -o $@ $(BENCH_DIR)/bench_capture.o $(HOST_OBJ) $(STATIC_LIB) \
 	    -Wl,--as-needed -lopencv_videoio $(BENCH_CV_LIBS) $(HOST_LIBS)
+
+# ---- rig benchmark: axcam calibrate --rig vs mrcal's joint calibration -------
+# tools/bench/rig_vs_mrcal.py (with tools/bench/mrcal_rig.py) on a synthetic
+# ring (axcam synth --rig ring:N): both tools on the same observations, wall
+# times, camera poses against the truth, the array test (docs/rig.md) side by
+# side; DIR/ringN/rig_vs_mrcal.json. mrcal (python3-mrcal, Debian) is seen by
+# the system Python only; without it the benchmark is skipped, not failed
+# (tools/install-deps.sh --bench installs it). mrcal's solve takes minutes:
+#   make bench-rig BENCH_RIG_ARGS="--cameras 6"     a quick run
+BENCH_RIG_PY   ?= /usr/bin/python3
+BENCH_RIG_ARGS ?= --cameras 16
+BENCH_RIG_RUN = @if $(BENCH_RIG_PY) -c 'import mrcal' 2>/dev/null; then \
+	    $(BENCH_RIG_PY) tools/bench/rig_vs_mrcal.py --axcam $(AXCAM_BIN) -o $(BENCH_DIR)/rig_vs_mrcal $(BENCH_RIG_ARGS); \
+	else echo "mrcal not installed: skipped"; fi
+
+bench-rig: $(AXCAM_BIN)
+	$(BENCH_RIG_RUN)
