@@ -216,19 +216,25 @@ def run_mrcal(data, n, inner_radius):
 # ---- the comparison --------------------------------------------------------------------------
 
 def check_against_axcam_eval(mine, theirs):
-    """This script's array test on Axcam's cameras must give axcam eval's numbers."""
+    """This script's array test on Axcam's cameras against axcam eval's numbers:
+    True when they agree (average and 90th percentile to AGREEMENT_PX; the max to
+    AGREEMENT_PX or 1e-4 of itself, as axc_triangulate works in float and the
+    largest error comes from the worst-conditioned pair; same counts)."""
     print("array test, Axcam's cameras:   this script       axcam eval --rig")
-    worst = 0.0
+    ok = True
     for key in ("max", "mean", "p90"):
         d = abs(mine[key] - theirs[key])
-        worst = max(worst, d)
+        tolerance = max(AGREEMENT_PX, 1e-4 * theirs[key]) if key == "max" else AGREEMENT_PX
+        ok = ok and d <= tolerance
         print(f"  {key:<6}                    {mine[key]:12.6f}   {theirs[key]:12.6f}   (diff {d:.2e} px)")
     for key in ("count", "under_1px_pct", "over_5px_pct"):
         print(f"  {key:<14}            {mine[key]:12.4f}   {theirs[key]:12.4f}")
     theirs_lost = sum(theirs["lost"].values())
     print(f"  lost                      {mine['lost']:12d}   {theirs_lost:12d}")
-    if worst > AGREEMENT_PX or mine["count"] != theirs["count"] or mine["lost"] != theirs_lost:
-        sys.exit(f"rig_vs_mrcal: the array test here and axcam eval --rig disagree (by {worst:.2e} px)")
+    ok = ok and mine["count"] == theirs["count"] and mine["lost"] == theirs_lost
+    if not ok:
+        print("rig_vs_mrcal: the array test here and axcam eval --rig DISAGREE", file=sys.stderr)
+    return ok
 
 
 def row(tool, r, truth):
@@ -281,7 +287,7 @@ def main():
     print(f"$ {args.axcam} calibrate --rig {data} -o {data}/axcam; {args.axcam} eval --rig {data}/axcam --truth {data} --json ...")
     ax = run_axcam(args.axcam, data, n)
     ax["array"] = array_test(ax["cameras"], corners, neighbours)
-    check_against_axcam_eval(ax["array"], ax["eval"]["array_test"])
+    agrees = check_against_axcam_eval(ax["array"], ax["eval"]["array_test"])
 
     print("mrcal: joint calibration (mrcal_rig.py) ...")
     mr = run_mrcal(data, n, args.inner_radius)
@@ -299,10 +305,13 @@ def main():
     ratio = mr["seconds"] / ax["seconds"]
     print(f"wall time mrcal / axcam: {ratio:.2f}")
     out = {"cameras": n, "data": data, "rows": rows, "floor": floor, "time_ratio_mrcal_over_axcam": ratio,
-           "mrcal_stages": mr["stages"]}
+           "mrcal_stages": mr["stages"],
+           "mrcal_outliers": mr["outliers"], "array_test_agrees_with_axcam_eval": agrees}
     with open(os.path.join(data, "rig_vs_mrcal.json"), "w") as f:
         json.dump(out, f, indent=2)
     print(f"wrote {os.path.join(data, 'rig_vs_mrcal.json')}")
+    if not agrees:
+        sys.exit(1)
 
 
 if __name__ == "__main__":
