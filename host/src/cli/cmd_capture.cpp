@@ -180,7 +180,13 @@ int cmd_capture(const Args& a)
     const bool rig = calibrate == "rig" || calibrate.rfind("rig:", 0) == 0;
     Args model_option;
     if (a.has("calibrate")) model_option.options["calibrate"] = rig ? (calibrate.size() > 4 ? calibrate.substr(4) : "noncentral") : calibrate;
-    const ModelKind model = kind_option(model_option, "calibrate", ModelKind::noncentral);
+    ModelKind model = ModelKind::noncentral;
+    try {
+        model = kind_option(model_option, "calibrate", model);
+    } catch (const std::invalid_argument&) {
+        throw std::invalid_argument("--calibrate expects a model (ocam, central, noncentral) or rig[:MODEL], not '" +
+                                    calibrate + "'");
+    }
     if (rig && o.devices.size() < 2)
         throw std::invalid_argument("capture: --calibrate rig needs two or more cameras (--device A,B,...)");
 
