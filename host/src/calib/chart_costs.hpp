@@ -55,18 +55,20 @@ void chart_to_camera(const T* pose, double X, double Y, T P[3])
     for (int i = 0; i < 3; ++i) P[i] += pose[3 + i];
 }
 
-// (24): projected chart corner minus detected pixel, px.
-struct ReprojectionCost {
+// (24) at the camera-frame point P: P projected minus the detected pixel,
+// px. The one copy of the reprojection residual: the single-camera cost
+// below and the rig's (rig_calibration.cpp) put the corner into the camera
+// frame and call it.
+struct PointReprojection {
     const SolverState* state;
     Corner corner;
     double hint;  // starting radius for the solver of (11)
 
     template <typename T>
-    bool operator()(const T* intrinsics, const T* pose, T* residual) const
+    bool operator()(const T* intrinsics, const T* P, T* residual) const
     {
         const Intrinsics<T> m = state->layout->unpack(intrinsics, state->rho_valid);
-        T P[3], uv[2];
-        chart_to_camera(pose, corner.X, corner.Y, P);
+        T uv[2];
         if (!project_point(m, P, uv, true, hint)) return false;
         residual[0] = uv[0] - corner.u;
         residual[1] = uv[1] - corner.v;
@@ -74,8 +76,44 @@ struct ReprojectionCost {
     }
 };
 
+// (24) over (intrinsics, chart -> camera pose).
+struct ReprojectionCost {
+    const SolverState* state;
+    Corner corner;
+    double hint;
+
+    template <typename T>
+    bool operator()(const T* intrinsics, const T* pose, T* residual) const
+    {
+        T P[3];
+        chart_to_camera(pose, corner.X, corner.Y, P);
+        return PointReprojection{state, corner, hint}(intrinsics, P, residual);
+    }
+};
+
 // (25): the detected pixel's ray meets the chart plane at (X', Y'); residual
 // scale * (X' - X, Y' - Y), scale a fixed px-per-metre factor (docs).
+// to_chart(origin, direction, q, e) carries the ray from the camera frame
+// into the chart frame (q the origin, e the direction).
+template <typename T, typename ToChart>
+bool spatial_residual(const SolverState* state, const Corner& corner, double scale, const T* intrinsics,
+                      const ToChart& to_chart, T* residual)
+{
+    const Intrinsics<T> m = state->layout->unpack(intrinsics, state->rho_valid);
+    const T uv[2] = {T(corner.u), T(corner.v)};
+    T origin[3], direction[3];
+    if (!unproject(m, uv, origin, direction)) return false;
+    T q[3], e[3];
+    to_chart(origin, direction, q, e);
+    if (!(std::fabs(scalar(e[2])) > 1e-12)) return false;  // ray parallel to the chart
+    const T lambda = -q[2] / e[2];
+    if (!(scalar(lambda) > 0.0)) return false;             // chart behind the ray
+    residual[0] = scale * (q[0] + lambda * e[0] - corner.X);
+    residual[1] = scale * (q[1] + lambda * e[1] - corner.Y);
+    return true;
+}
+
+// (25) over (intrinsics, chart -> camera pose).
 struct SpatialCost {
     const SolverState* state;
     Corner corner;
@@ -84,22 +122,14 @@ struct SpatialCost {
     template <typename T>
     bool operator()(const T* intrinsics, const T* pose, T* residual) const
     {
-        const Intrinsics<T> m = state->layout->unpack(intrinsics, state->rho_valid);
-        const T uv[2] = {T(corner.u), T(corner.v)};
-        T origin[3], direction[3];
-        if (!unproject(m, uv, origin, direction)) return false;
         // Into the chart frame: q = R^T (origin - t), e = R^T direction.
-        const T inverse[3] = {-pose[0], -pose[1], -pose[2]};
-        const T shifted[3] = {origin[0] - pose[3], origin[1] - pose[4], origin[2] - pose[5]};
-        T q[3], e[3];
-        ceres::AngleAxisRotatePoint(inverse, shifted, q);
-        ceres::AngleAxisRotatePoint(inverse, direction, e);
-        if (!(std::fabs(scalar(e[2])) > 1e-12)) return false;  // ray parallel to the chart
-        const T lambda = -q[2] / e[2];
-        if (!(scalar(lambda) > 0.0)) return false;             // chart behind the ray
-        residual[0] = scale * (q[0] + lambda * e[0] - corner.X);
-        residual[1] = scale * (q[1] + lambda * e[1] - corner.Y);
-        return true;
+        auto to_chart = [pose](const T* origin, const T* direction, T* q, T* e) {
+            const T inverse[3] = {-pose[0], -pose[1], -pose[2]};
+            const T shifted[3] = {origin[0] - pose[3], origin[1] - pose[4], origin[2] - pose[5]};
+            ceres::AngleAxisRotatePoint(inverse, shifted, q);
+            ceres::AngleAxisRotatePoint(inverse, direction, e);
+        };
+        return spatial_residual(state, corner, scale, intrinsics, to_chart, residual);
     }
 };
 

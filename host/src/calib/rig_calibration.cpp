@@ -3,8 +3,9 @@
 // alone), every camera's pose camera -> rig (angle-axis + translation; the
 // rig-frame camera's held constant) and one chart pose chart -> rig per set.
 // A corner of set s seen by camera k is at R_k^T (R_s X + t_s - t_k) in
-// camera k: RigCost composes the two poses into the chart -> camera pose and
-// hands it to the single-camera kernel (chart_costs.hpp).
+// camera k: the reprojection cost puts the corner there (two rotations) and
+// hands P to the single-camera kernel (chart_costs.hpp), differentiated over
+// (intrinsics, P) only; the poses' part is chained on outside.
 #include "calib/rig_calibration.hpp"
 
 #include <algorithm>
@@ -31,33 +32,91 @@ namespace {
 
 using Pose6 = std::array<double, 6>;  // angle-axis, translation
 
-// chart -> camera from camera -> rig and chart -> rig: R = R_k^T R_s,
-// t = R_k^T (t_s - t_k), as an angle-axis pose.
+// Corner (X, Y) of a set in camera k: P = R_k^T (R_s (X, Y, 0) + t_s - t_k),
+// two rotations of a point (no rotation matrix, no angle-axis recovered).
 template <typename T>
-void compose_chart_to_camera(const T* camera, const T* set, T pose[6])
+void chart_to_rig_camera(const T* camera, const T* set, double X, double Y, T P[3])
 {
-    T Rk[9], Rs[9], R[9];
-    ceres::AngleAxisToRotationMatrix(camera, ceres::RowMajorAdapter3x3(Rk));
-    ceres::AngleAxisToRotationMatrix(set, ceres::RowMajorAdapter3x3(Rs));
-    for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j) R[3 * i + j] = Rk[i] * Rs[j] + Rk[3 + i] * Rs[3 + j] + Rk[6 + i] * Rs[6 + j];
-    ceres::RotationMatrixToAngleAxis(ceres::RowMajorAdapter3x3((const T*)R), pose);
+    T in_rig[3];
+    chart_to_camera(set, X, Y, in_rig);  // chart -> rig
     const T inverse[3] = {-camera[0], -camera[1], -camera[2]};
-    const T d[3] = {set[3] - camera[3], set[4] - camera[4], set[5] - camera[5]};
-    ceres::AngleAxisRotatePoint(inverse, d, pose + 3);
+    const T d[3] = {in_rig[0] - camera[3], in_rig[1] - camera[4], in_rig[2] - camera[5]};
+    ceres::AngleAxisRotatePoint(inverse, d, P);
 }
 
-// A single-camera cost (ReprojectionCost or SpatialCost) over (intrinsics,
-// camera -> rig, chart -> rig).
-template <typename Cost>
-struct RigCost {
-    Cost cost;
+// (24) over (intrinsics of N, camera -> rig, chart -> rig). The kernel
+// (PointReprojection) is differentiated over (intrinsics, P) only, P over
+// the two poses (12-dimensional Jets through two rotations), and the chain
+// rule joins them: dr/dpose = dr/dP dP/dpose.
+template <int N>
+class RigReprojectionCost : public ceres::SizedCostFunction<2, N, 6, 6> {
+public:
+    explicit RigReprojectionCost(const PointReprojection& point) : point_(point) {}
+
+    bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override
+    {
+        const double *intrinsics = parameters[0], *camera = parameters[1], *set = parameters[2];
+        const Corner& c = point_.corner;
+        if (!jacobians) {
+            double P[3];
+            chart_to_rig_camera(camera, set, c.X, c.Y, P);
+            return point_(intrinsics, P, residuals);
+        }
+        using PoseJet = ceres::Jet<double, 12>;
+        PoseJet camera_jet[6], set_jet[6], P_pose[3];
+        for (int i = 0; i < 6; ++i) camera_jet[i] = PoseJet(camera[i], i), set_jet[i] = PoseJet(set[i], 6 + i);
+        chart_to_rig_camera(camera_jet, set_jet, c.X, c.Y, P_pose);
+        using KernelJet = ceres::Jet<double, N + 3>;
+        KernelJet x[N], P[3], r[2];
+        for (int i = 0; i < N; ++i) x[i] = KernelJet(intrinsics[i], i);
+        for (int i = 0; i < 3; ++i) P[i] = KernelJet(P_pose[i].a, N + i);
+        if (!point_(x, P, r)) return false;
+        for (int i = 0; i < 2; ++i) {
+            residuals[i] = r[i].a;
+            if (jacobians[0])
+                for (int j = 0; j < N; ++j) jacobians[0][i * N + j] = r[i].v[j];
+            for (int b = 0; b < 2; ++b) {
+                if (!jacobians[1 + b]) continue;
+                for (int j = 0; j < 6; ++j)
+                    jacobians[1 + b][i * 6 + j] = r[i].v[N] * P_pose[0].v[6 * b + j] +
+                                                  r[i].v[N + 1] * P_pose[1].v[6 * b + j] +
+                                                  r[i].v[N + 2] * P_pose[2].v[6 * b + j];
+            }
+        }
+        return true;
+    }
+
+private:
+    PointReprojection point_;
+};
+
+ceres::CostFunction* make_rig_reprojection(int block_size, const PointReprojection& point)
+{
+    if (block_size == kBlockSizes[0]) return new RigReprojectionCost<kBlockSizes[0]>(point);
+    if (block_size == kBlockSizes[1]) return new RigReprojectionCost<kBlockSizes[1]>(point);
+    return new RigReprojectionCost<kBlockSizes[2]>(point);
+}
+
+// (25) over (intrinsics, camera -> rig, chart -> rig): the ray into the
+// chart frame, q = R_s^T (R_k origin + t_k - t_s), e = R_s^T R_k direction.
+struct RigSpatialCost {
+    const SolverState* state;
+    Corner corner;
+    double scale;
+
     template <typename T>
     bool operator()(const T* intrinsics, const T* camera, const T* set, T* residual) const
     {
-        T pose[6];
-        compose_chart_to_camera(camera, set, pose);
-        return cost(intrinsics, pose, residual);
+        auto to_chart = [camera, set](const T* origin, const T* direction, T* q, T* e) {
+            const T inverse[3] = {-set[0], -set[1], -set[2]};
+            T o[3], d[3];
+            ceres::AngleAxisRotatePoint(camera, origin, o);
+            ceres::AngleAxisRotatePoint(camera, direction, d);
+            for (int i = 0; i < 3; ++i) o[i] += camera[3 + i] - set[3 + i];
+            ceres::AngleAxisRotatePoint(inverse, o, q);
+            ceres::AngleAxisRotatePoint(inverse, d, e);
+        };
+        return spatial_residual(state, corner, scale, intrinsics, to_chart, residual);
     }
 };
 
@@ -87,6 +146,16 @@ Pose compose(const Pose& a, const Pose& b)
         p.t[i] = a.R[3 * i] * b.t[0] + a.R[3 * i + 1] * b.t[1] + a.R[3 * i + 2] * b.t[2] + a.t[i];
     }
     return p;
+}
+
+// X -> R^T (X - t).
+Pose inverse(const Pose& p)
+{
+    Pose q;
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) q.R[3 * i + j] = p.R[3 * j + i];
+    for (int i = 0; i < 3; ++i) q.t[i] = -(q.R[3 * i] * p.t[0] + q.R[3 * i + 1] * p.t[1] + q.R[3 * i + 2] * p.t[2]);
+    return q;
 }
 
 std::string label(const std::vector<std::string>& files, size_t k)
@@ -300,10 +369,11 @@ void RigSolver::add_views()
 bool RigSolver::evaluates(size_t k, size_t j, size_t i, double* reprojection_px)
 {
     const Corner& c = obs_[k].views[j].corners[i];
-    double pose[6], r[2];
-    compose_chart_to_camera(camera_[k].data(), set_[view_set_[k][j]].data(), pose);
-    if (spatial_ && !SpatialCost{state_[k].get(), c, scale_[k]}(x_[k].data(), pose, r)) return false;
-    if (!ReprojectionCost{state_[k].get(), c, -1.0}(x_[k].data(), pose, r)) return false;
+    const double *camera = camera_[k].data(), *set = set_[view_set_[k][j]].data();
+    double P[3], r[2];
+    if (spatial_ && !RigSpatialCost{state_[k].get(), c, scale_[k]}(x_[k].data(), camera, set, r)) return false;
+    chart_to_rig_camera(camera, set, c.X, c.Y, P);
+    if (!PointReprojection{state_[k].get(), c, -1.0}(x_[k].data(), P, r)) return false;
     if (!std::isfinite(r[0]) || !std::isfinite(r[1])) return false;
     if (reprojection_px) *reprojection_px = std::hypot(r[0], r[1]);
     return true;
@@ -321,9 +391,8 @@ void RigSolver::set_active(size_t k, size_t j, size_t i, bool on)
     const Corner& c = obs_[k].views[j].corners[i];
     const SolverState* state = state_[k].get();
     ceres::CostFunction* f =
-        spatial_ ? make_cost<6, 6>(block_[k], RigCost<SpatialCost>{{state, c, scale_[k]}})
-                 : make_cost<6, 6>(block_[k], RigCost<ReprojectionCost>{
-                                                  {state, c, std::hypot(c.u - x_[k][0], c.v - x_[k][1])}});
+        spatial_ ? make_cost<6, 6>(block_[k], RigSpatialCost{state, c, scale_[k]})
+                 : make_rig_reprojection(block_[k], {state, c, std::hypot(c.u - x_[k][0], c.v - x_[k][1])});
     id = problem_->AddResidualBlock(f, loss_.get(), x_[k].data(), camera_[k].data(), set_[view_set_[k][j]].data());
 }
 
@@ -507,9 +576,7 @@ void RigSolver::finish_camera(size_t k)
     size_t count = 0;
     for (size_t j = 0; j < J; ++j) {
         if (!view_in_[k][j]) continue;
-        Pose6 pose;
-        compose_chart_to_camera(camera_[k].data(), set_[view_set_[k][j]].data(), pose.data());
-        r.poses[j] = pose_of(pose);
+        r.poses[j] = compose(inverse(pose_of(camera_[k])), pose_of(set_[view_set_[k][j]]));
         double view_sum = 0;
         size_t view_count = 0;
         for (size_t i = 0; i < active_[k][j].size(); ++i) {
