@@ -244,6 +244,39 @@ void test_ring_of_six_against_its_truth(void**)
     for (const auto& s : report.at("sets")) assert_true(s.at("used").get<bool>());
 }
 
+// The cameras calibrated alone at once (threads) or one after the other
+// give the same rig; a failing camera among them is named as in order.
+void test_parallel_alone_equals_serial(void**)
+{
+    std::vector<std::string> files;
+    std::vector<Observations> obs;
+    for (int k = 0; k < 4; ++k) {
+        files.push_back(at("ring/cam" + std::to_string(k) + "/observations.json"));
+        obs.push_back(read_observations(files.back()));
+    }
+    RigOptions serial, parallel;
+    serial.threads = 1;
+    parallel.threads = 3;
+    const RigResult a = calibrate_rig(files, obs, serial), b = calibrate_rig(files, obs, parallel);
+    for (size_t k = 0; k < 4; ++k) {
+        const std::vector<double> &x = a.cameras[k].alone.parameter_values, &y = b.cameras[k].alone.parameter_values;
+        assert_int_equal(x.size(), y.size());
+        for (size_t i = 0; i < x.size(); ++i) assert_true(std::fabs(x[i] - y[i]) <= 1e-9 * (1 + std::fabs(x[i])));
+        assert_true(std::fabs(a.cameras[k].alone.rms_px - b.cameras[k].alone.rms_px) < 1e-9);
+        for (int i = 0; i < 9; ++i) assert_true(std::fabs(a.cameras[k].pose.R[i] - b.cameras[k].pose.R[i]) < 1e-10);
+        assert_true(distance_m(a.cameras[k].pose, b.cameras[k].pose) < 1e-9);
+        assert_true(std::fabs(a.cameras[k].array.rms_px - b.cameras[k].array.rms_px) < 1e-9);
+    }
+    obs[1].views.resize(2), obs[3].views.resize(2);
+    try {
+        calibrate_rig(files, obs, parallel);
+        fail_msg("no error for cameras with two views");
+    } catch (const std::runtime_error& e) {
+        std::printf("%s\n", e.what());
+        assert_true(contains(e.what(), "camera 1 (" + files[1] + ") cannot be calibrated alone"));
+    }
+}
+
 // cam1's observations of the ring, changed by `edit`, written to NAME.
 std::string edited_cam1(const std::string& name, void (*edit)(Observations&))
 {
@@ -316,6 +349,7 @@ int main()
         cmocka_unit_test(test_spanning_tree_prefers_the_best_links),
         cmocka_unit_test(test_groups_are_named),
         cmocka_unit_test(test_ring_of_six_against_its_truth),
+        cmocka_unit_test(test_parallel_alone_equals_serial),
         cmocka_unit_test(test_two_groups_named_by_the_command),
         cmocka_unit_test(test_camera_with_too_few_views_named),
         cmocka_unit_test(test_set_named_twice),

@@ -10,6 +10,8 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
+#include <exception>
 #include <chrono>
 #include <cmath>
 #include <map>
@@ -234,14 +236,39 @@ void RigSolver::check_input() const
     }
 }
 
+// Each camera alone, options_.threads at a time: each calibrate() is
+// independent and writes only its own slot. The first camera (in order)
+// that fails is the error, as if they ran one after the other; the cameras
+// after a failed one are not started.
 void RigSolver::calibrate_alone()
 {
-    res_.cameras.resize(obs_.size());
-    for (size_t k = 0; k < obs_.size(); ++k) {
-        RigCameraResult& c = res_.cameras[k];
-        c.file = files_[k];
+    const size_t N = obs_.size();
+    res_.cameras.resize(N);
+    std::vector<std::exception_ptr> failure(N);
+    std::atomic<size_t> next{0}, first_failed{N};
+    auto work = [&] {
+        for (size_t k; (k = next++) < N && k < first_failed;) {
+            try {
+                res_.cameras[k].alone = calibrate(obs_[k], options_.calibration);
+            } catch (...) {
+                failure[k] = std::current_exception();
+                // first_failed = min(first_failed, k)
+                for (size_t f = first_failed; k < f && !first_failed.compare_exchange_weak(f, k);) {
+                }
+            }
+        }
+    };
+    const int hardware = std::max(1, (int)std::thread::hardware_concurrency());
+    const int wanted = options_.calibration.progress ? 1 : options_.threads > 0 ? options_.threads : hardware;
+    std::vector<std::thread> pool;
+    for (int t = 1; t < std::min<int>(wanted, (int)N); ++t) pool.emplace_back(work);
+    work();
+    for (std::thread& t : pool) t.join();
+    for (size_t k = 0; k < N; ++k) {
+        res_.cameras[k].file = files_[k];
+        if (!failure[k]) continue;
         try {
-            c.alone = calibrate(obs_[k], options_.calibration);
+            std::rethrow_exception(failure[k]);
         } catch (const std::runtime_error& e) {
             throw std::runtime_error(label(files_, k) + " cannot be calibrated alone: " + e.what());
         }

@@ -18,6 +18,10 @@ namespace axcam {
 struct RigOptions {
     CalibrationOptions calibration;  // the model of every camera, as for one camera
     int rig_frame = 0;               // the camera whose frame is the rig frame
+    // How many cameras are calibrated alone at once (0: one per hardware
+    // thread; 1 with calibration.progress set, so its lines do not mix).
+    // Each camera's result is its own: the count changes only the time.
+    int threads = 0;
 };
 
 struct RigCameraResult {
