@@ -530,12 +530,9 @@ Eigen::SparseMatrix<double> normal_matrix(ceres::Problem& problem, const std::ve
     ceres::CRSMatrix crs;
     if (!problem.Evaluate(eo, nullptr, nullptr, nullptr, &crs))
         throw std::runtime_error("calibrate --rig: the Jacobian could not be evaluated at the solution");
-    std::vector<Eigen::Triplet<double>> entries;
-    entries.reserve(crs.values.size());
-    for (int r = 0; r < crs.num_rows; ++r)
-        for (int i = crs.rows[r]; i < crs.rows[r + 1]; ++i) entries.emplace_back(r, crs.cols[i], crs.values[i]);
-    Eigen::SparseMatrix<double> J(crs.num_rows, crs.num_cols);
-    J.setFromTriplets(entries.begin(), entries.end());
+    // Ceres's compressed rows as they are (no copy): a row-major sparse matrix.
+    const Eigen::Map<const Eigen::SparseMatrix<double, Eigen::RowMajor, int>> J(
+        crs.num_rows, crs.num_cols, (int)crs.values.size(), crs.rows.data(), crs.cols.data(), crs.values.data());
     return Eigen::SparseMatrix<double>(J.transpose() * J);
 }
 
