@@ -449,7 +449,8 @@ size_t RigSolver::active_corners() const
 
 // Levenberg-Marquardt; the set poses eliminated first (group 0), leaving
 // the cameras' poses and intrinsics (group 1): DENSE_SCHUR while that system
-// is small, SPARSE_SCHUR beyond.
+// is small, SPARSE_SCHUR beyond (on 16 cameras, 320 unknowns, the two take
+// the same time; ITERATIVE_SCHUR with SCHUR_JACOBI takes 7x as long).
 ceres::Solver::Options RigSolver::solver_options()
 {
     ceres::Solver::Options so;
@@ -465,6 +466,10 @@ ceres::Solver::Options RigSolver::solver_options()
     const bool sparse = reduced > 400 && ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE);
     so.linear_solver_type = sparse ? ceres::SPARSE_SCHUR : ceres::DENSE_SCHUR;
     set_levenberg_marquardt(so);
+    // The start is every camera's own optimum, near the joint one: nearly
+    // Gauss-Newton steps from the first iteration (Ceres's default radius,
+    // 1e4, grows 3x per step and took 10 iterations where 4 do).
+    so.initial_trust_region_radius = 1e7;
     return so;
 }
 
