@@ -104,9 +104,13 @@ include host/host.mk
 
 # ---- hostile inputs against every command that reads a file (tests/hostile/README.md);
 # with SAN=1 against the sanitizer build, where any sanitizer report fails a case.
+# SAN_QUICK=1 (CI) leaves out the rig areas, whose inputs are calibrated rigs
+# (minutes under the sanitizers; the rig tests of tests/host run there).
+HOSTILE_SAN_HEAVY := rigsynth rigcalib rigeval
+HOSTILE_CASES := $(if $(filter 1,$(SAN_QUICK)),$(filter-out $(foreach a,$(HOSTILE_SAN_HEAVY),tests/hostile/cases/$(a).tsv tests/hostile/cases/$(a)-known.tsv),$(wildcard tests/hostile/cases/*.tsv)),)
 .PHONY: hostile-test
 hostile-test: $(AXCAM_BIN) $(EMUL_PRELOAD)
-	AXCAM_FAKE_RIG_LIB=$(EMUL_PRELOAD) tests/hostile/run.sh $(AXCAM_BIN)
+	AXCAM_FAKE_RIG_LIB=$(EMUL_PRELOAD) tests/hostile/run.sh $(AXCAM_BIN) $(HOSTILE_CASES)
 
 # ---- demo (the README's first command): the host tool on a simulated session --
 DEMO_DIR := $(BUILD)/demo
