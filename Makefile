@@ -127,6 +127,9 @@ demo: $(AXCAM_BIN) example
 	    --export-map $(DEMO_DIR)/undistorted/perspective.axm
 	$(AXCAM_BIN) undistort $(DEMO_DIR)/camera.axc --view cylindrical --fov 220 --size 1600x800 \
 	    $(DEMO_DIR)/room.png -o $(DEMO_DIR)/undistorted/cylindrical
+	$(AXCAM_BIN) synth --rig ring:6 --seed 1 -o $(DEMO_DIR)/rig
+	$(AXCAM_BIN) calibrate --rig $(DEMO_DIR)/rig/cam*/observations.json -o $(DEMO_DIR)/rig/out
+	$(AXCAM_BIN) eval --rig $(DEMO_DIR)/rig/out --truth $(DEMO_DIR)/rig --plot $(DEMO_DIR)/rig/out/pairs.png
 
 # ---- install ---------------------------------------------------------------
 install: lib
