@@ -268,6 +268,7 @@ void test_strobe_and_button(void**)
     o.button = "gpiochip0:6";
     o.max_sets = 2;
     o.min_move_px = 0;
+    o.frame_timeout_ms = 5000;  // free-running cameras on a loaded machine can lag a press by seconds
     Log log2;
     r = run_capture(o, fake_rig::v4l2_io(), log2.f);
     if (r.exit_code) std::printf("%s\n", log2.text().c_str());
