@@ -117,5 +117,21 @@ SAN_HEAVY_TESTS := test_end_to_end test_rcc test_distortion_centre test_images_t
                    test_result_gate test_eval test_cli_outputs test_rig_accuracy
 HOST_TEST_RUN := $(if $(filter 1,$(SAN_QUICK)),$(filter-out $(addprefix %/,$(SAN_HEAVY_TESTS)),$(HOST_TEST_BIN)),$(HOST_TEST_BIN))
 
+# The tests run as parallel make jobs (make -jN), each one's output kept in
+# its .log and printed whole when it ends; a test that measures waiting for
+# emulated devices runs after them, alone, so a loaded machine cannot make it
+# miss a deadline.
+HOST_TEST_ALONE := $(filter %/test_capture_session,$(HOST_TEST_RUN))
+HOST_TEST_PAR   := $(filter-out $(HOST_TEST_ALONE),$(HOST_TEST_RUN))
+
+# `.run` is never created: the test runs whenever it is asked for.
+$(BUILD)/tests/host/%.run: $(BUILD)/tests/host/% $(AXCAM_BIN) $(EMUL_PRELOAD)
+	@if $< >$<.log 2>&1; then echo "== $<"; cat $<.log; \
+	 else echo "== $<"; cat $<.log; echo "FAILED: $<"; exit 1; fi
+
+host-tool-test-parallel: $(patsubst %,%.run,$(HOST_TEST_PAR))
+
 host-tool-test: $(AXCAM_BIN) $(EMUL_PRELOAD) $(HOST_TEST_RUN)
-	@set -e; for t in $(HOST_TEST_RUN); do echo "== $$t"; $$t; done
+	@$(MAKE) --no-print-directory host-tool-test-parallel
+	@set -e; for t in $(HOST_TEST_ALONE); do echo "== $$t"; $$t; done
+.PHONY: host-tool-test host-tool-test-parallel
