@@ -57,8 +57,9 @@ void test_round_trip(void**)
                 ++count;
             }
         };
-        for (double v = 0; v < l.image_height; v += 23)
-            for (double u = 0; u < l.image_width; u += 23) check(u, v);
+        const double step = std::fmin(23, l.image_width / 120.0);  // as dense on a small sensor
+        for (double v = 0; v < l.image_height; v += step)
+            for (double u = 0; u < l.image_width; u += step) check(u, v);
         for (int k = 0; k < 720; ++k) {  // just inside the rim: the widest angles
             const double rho = 0.9999 * l.image_circle_px, a = k * kPi / 360;
             check(l.cx + rho * std::cos(a), l.cy + rho * std::sin(a));

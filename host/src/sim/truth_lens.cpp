@@ -132,15 +132,35 @@ LensDesign fullframe16mm()
             [](double t) { return pupil_shift(t, 0.004); }};
 }
 
+// A 190 deg M12 fisheye on a 752 x 480 global-shutter sensor (6 um pixels),
+// as on many visual-inertial rigs: a slow sine law, odd in theta, compressing
+// the rim to half the axial scale (slope 182 -> 93 px/rad), the image circle
+// of 250 px just cut by the sensor's top and bottom edges, the principal
+// point off the sensor centre, and the small viewpoint shift of a lens a
+// few millimetres across (1.5 mm at 90 deg).
+double fisheye190_vga_radius(double theta) { return 1.6 * std::sin(theta / 1.6); }
+
+LensDesign fisheye190_vga()
+{
+    const double theta_max = 95.0 * kPi / 180;
+    const double k = 250.0 / fisheye190_vga_radius(theta_max);  // image circle 250 px
+    return {752, 480, 371.8, 243.1, 95.0, [k](double t) { return k * fisheye190_vga_radius(t); },
+            [](double t) { return pupil_shift(t, 0.0015); }};
+}
+
 }  // namespace
 
-std::vector<std::string> truth_lens_names() { return {"fisheye185", "fisheye185-central", "fullframe16mm"}; }
+std::vector<std::string> truth_lens_names()
+{
+    return {"fisheye185", "fisheye185-central", "fullframe16mm", "fisheye190-vga"};
+}
 
 TruthLens make_truth_lens(const std::string& name)
 {
     if (name == "fisheye185") return sample(name, fisheye185(0.010));
     if (name == "fisheye185-central") return sample(name, fisheye185(0.0));
     if (name == "fullframe16mm") return sample(name, fullframe16mm());
+    if (name == "fisheye190-vga") return sample(name, fisheye190_vga());
     std::string known;
     for (const std::string& n : truth_lens_names()) known += (known.empty() ? "" : ", ") + n;
     throw std::invalid_argument("unknown lens \"" + name + "\" (known: " + known + ")");

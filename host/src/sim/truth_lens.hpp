@@ -18,8 +18,8 @@ namespace axcam {
 // Names accepted by make_truth_lens().
 std::vector<std::string> truth_lens_names();
 
-// "fisheye185", "fisheye185-central" or "fullframe16mm" (docs/host-files.md
-// gives their curves). Throws std::invalid_argument for other names.
+// "fisheye185", "fisheye185-central", "fullframe16mm" or "fisheye190-vga"
+// (docs/host-files.md gives their curves). Throws std::invalid_argument for other names.
 TruthLens make_truth_lens(const std::string& name);
 
 // validate_truth_lens(): core/session.hpp (io/json_io checks truth.json with it).
