@@ -57,7 +57,7 @@ void set_rig(const std::string& spec, RigSynthOptions& o)
 // the number of sets.
 RigSynthOptions rig_options(const Args& a)
 {
-    for (const char* key : {"dense", "patterns"})
+    for (const char* key : {"dense", "patterns", "blur", "motion-blur", "image-noise", "jpeg"})
         if (a.has(key)) throw std::invalid_argument(std::string("--") + key + " is not supported with --rig");
     if (a.has("lens") && a.get("lens") != "fisheye185")
         throw std::invalid_argument("--lens does not apply to --rig: every camera has its own variant of fisheye185");

@@ -40,6 +40,11 @@ const char* const synth_help =
     "  --render charuco|checkerboard  also render each view as\n"
     "                      the camera would have seen it: DIR/images/*.png (blur, vignetting,\n"
     "                      noise; docs/rendering.md); a ChArUco board lets partial views be read\n"
+    "  --blur SIGMA[:MAX]  with --render: Gaussian optical blur, px (0.6); with MAX, each image's\n"
+    "                      own drawn from SIGMA..MAX (0..20)\n"
+    "  --motion-blur PX    with --render: each image moved by up to PX px (0..50; 0)\n"
+    "  --image-noise GREY  with --render: Gaussian noise of the pixels, grey levels (0..100; 2)\n"
+    "  --jpeg Q            with --render: JPEG-compress each image at quality Q (1..100; 0: none)\n"
     "  --patterns WxH[:WMxHM[:P]]  with --render: also render a W x H px screen (WM x HM m,\n"
     "                      default the board's inner-corner area; narrowest stripes P px,\n"
     "                      default 2) showing the Gray-code sequence at each view's pose:\n"
@@ -109,6 +114,32 @@ void set_dense(const std::string& spec, double& step, double& sigma_mm)
     if (v.size() == 2) sigma_mm = v[1];
 }
 
+// --blur SIGMA[:MAX], --motion-blur PX, --image-noise GREY, --jpeg Q: the
+// image formation of --render (docs/rendering.md).
+void set_image_formation(const Args& a, ChartRenderOptions& ro)
+{
+    const bool given = a.has("blur") || a.has("motion-blur") || a.has("image-noise") || a.has("jpeg");
+    if (given && !a.has("render"))
+        throw std::invalid_argument("synth: --blur, --motion-blur, --image-noise and --jpeg need --render");
+    if (a.has("blur")) {
+        std::vector<double> v;
+        const std::string spec = a.get("blur");
+        if (!split_numbers(spec, ':', v) || v.size() > 2 || !(v[0] >= 0 && v[0] <= 20) ||
+            (v.size() == 2 && !(v[1] >= v[0] && v[1] <= 20)))
+            throw std::invalid_argument("--blur expects SIGMA[:MAX] px, 0 <= SIGMA <= MAX <= 20, e.g. 0.6:1.5, got '" +
+                                        spec + "'");
+        ro.blur_sigma_px = v[0];
+        if (v.size() == 2) ro.blur_max_sigma_px = v[1];
+    }
+    ro.motion_blur_px = a.number("motion-blur", ro.motion_blur_px);
+    if (!(ro.motion_blur_px >= 0 && ro.motion_blur_px <= 50))
+        throw std::invalid_argument("--motion-blur expects 0..50 px, got '" + a.get("motion-blur") + "'");
+    ro.noise_sigma = a.number("image-noise", ro.noise_sigma);
+    if (!(ro.noise_sigma >= 0 && ro.noise_sigma <= 100))
+        throw std::invalid_argument("--image-noise expects 0..100 grey levels, got '" + a.get("image-noise") + "'");
+    ro.jpeg_quality = integer(a, "jpeg", ro.jpeg_quality, 0, 100);
+}
+
 }  // namespace
 
 int cmd_synth(const Args& a)
@@ -140,6 +171,9 @@ int cmd_synth(const Args& a)
     const std::string kind = a.get("render");
     if (a.has("render") && kind != "charuco" && kind != "checkerboard")
         throw std::invalid_argument("--render: charuco or checkerboard");
+    ChartRenderOptions ro;
+    ro.seed = o.seed;
+    set_image_formation(a, ro);
     const SynthResult r = synthesize(o);
     OutputSet outputs;  // every file lands at the end, or none
     outputs.add(dir + "/observations.json", observations_text(r.observations));
@@ -163,8 +197,6 @@ int cmd_synth(const Args& a)
         char spec[96];
         std::snprintf(spec, sizeof spec, "%s:%dx%d:%.10g", kind.c_str(), o.board_cols, o.board_rows, o.square_m);
         const BoardSpec board = parse_board(spec);
-        ChartRenderOptions ro;
-        ro.seed = o.seed;
         std::vector<std::string> written;
         render_session(r, board, ro, dir, outputs, &written);
         std::printf("synth: %zu images (board %s) -> %s/images\n", written.size(), spec, dir.c_str());
@@ -433,8 +465,9 @@ int cmd_eval(const Args& a)
 }
 
 const Command synth_command = {"synth", synth_help, cmd_synth, {},
-                               {"board", "dense", "distance", "lens", "noise", "output", "patterns", "render",
-                                "rig", "seed", "square", "test-sets", "tilt", "views"}};
+                               {"blur", "board", "dense", "distance", "image-noise", "jpeg", "lens", "motion-blur", "noise",
+                                "output", "patterns", "render", "rig", "seed", "square", "test-sets", "tilt",
+                                "views"}};
 const Command eval_command = {"eval", eval_help, cmd_eval, {}, {"json", "neighbours", "plot", "report", "rig", "test", "truth"}};
 
 }  // namespace axcam::cli

@@ -26,13 +26,19 @@ struct ChartCamera {
 ChartCamera chart_camera(const TruthLens& lens);
 
 // How a picture is formed from the scene: the mean over each pixel's area,
-// optical blur, vignetting, noise.
+// optical blur, motion blur, vignetting, noise, JPEG compression
+// (image_degradation.hpp: the hard cases, all off by default).
 struct ImageFormation {
     int supersampling = 4;       // samples per pixel along each axis, 1..16
     double blur_sigma_px = 0.6;  // Gaussian optical blur; 0: none
+    // > blur_sigma_px: each image's blur drawn uniformly from
+    // [blur_sigma_px, blur_max_sigma_px] by its seed (focus varying with the view)
+    double blur_max_sigma_px = 0;
+    double motion_blur_px = 0;   // > 0: each image moved by up to this many px, drawn length and direction
     double noise_sigma = 2.0;    // Gaussian noise, grey levels (independent of the level); 0: none
     double vignetting = 0.35;    // brightness lost at the vignetting radius (0..1), smooth falloff
-    uint64_t seed = 1;           // noise seed
+    int jpeg_quality = 0;        // 1..100: the 8-bit image through JPEG at this quality; 0: none
+    uint64_t seed = 1;           // seed of the noise and of the per-image draws
 };
 
 }  // namespace axcam

@@ -12,6 +12,7 @@
 
 #include "axcam_map.h"
 #include "core/rng.hpp"
+#include "sim/image_degradation.hpp"
 
 namespace axcam {
 namespace {
@@ -55,6 +56,7 @@ void check_image_formation(const ImageFormation& o)
     if (!(o.blur_sigma_px >= 0) || o.blur_sigma_px > 20) throw std::invalid_argument("render: blur sigma must be 0..20 px");
     if (!(o.noise_sigma >= 0) || o.noise_sigma > 100) throw std::invalid_argument("render: noise sigma must be 0..100");
     if (!(o.vignetting >= 0 && o.vignetting <= 1)) throw std::invalid_argument("render: vignetting must be 0..1");
+    check_degradation(o);
 }
 
 void check_pose(const Pose& pose)
@@ -185,11 +187,14 @@ cv::Mat supersample(uint32_t W, uint32_t H, const std::vector<float>& centre, in
     return img;
 }
 
-Image finish_grey(cv::Mat img, const ChartCamera& cam, const ImageFormation& o, int threads)
+Image finish_grey(cv::Mat img, const ChartCamera& cam, const ImageFormation& options, int threads)
 {
     const uint32_t W = uint32_t(img.cols), H = uint32_t(img.rows);
+    double motion_angle;
+    const ImageFormation o = options_for_image(options, motion_angle);  // this image's blur and motion
     if (o.blur_sigma_px > 0)
         cv::GaussianBlur(img, img, cv::Size(0, 0), o.blur_sigma_px, o.blur_sigma_px, cv::BORDER_REPLICATE);
+    motion_blur(img, o.motion_blur_px, motion_angle);
     Image out;
     out.format = AXC_PIXEL_GREY;
     out.width = W;
@@ -213,6 +218,7 @@ Image finish_grey(cv::Mat img, const ChartCamera& cam, const ImageFormation& o, 
             }
         }
     });
+    jpeg_compress(out, o.jpeg_quality);
     return out;
 }
 

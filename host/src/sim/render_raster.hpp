@@ -62,8 +62,9 @@ bool interpolate_hits(const std::vector<float>& hits, uint32_t width, uint32_t h
 cv::Mat supersample(uint32_t width, uint32_t height, const std::vector<float>& centre, int N, int threads,
                     const std::function<double(double, double)>& sample);
 
-// Blur, vignetting about (cx, cy) with radius vignetting_radius_px, noise
-// (deterministic from options.seed, one stream per row), rounding to 8 bits.
+// Blur, motion blur (image_degradation.hpp), vignetting about (cx, cy) with
+// radius vignetting_radius_px, noise (deterministic from options.seed, one
+// stream per row), rounding to 8 bits, JPEG compression.
 Image finish_grey(cv::Mat linear, const ChartCamera& camera, const ImageFormation& options, int threads);
 
 // The file name of view k of a rendered session: the truth's view name, else
