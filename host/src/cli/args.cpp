@@ -81,6 +81,8 @@ Args parse(int argc, char** argv, const Command& c)
             if (has_value) value = s.substr(eq + 1);
         } else if (s == "-o") {
             key = "output";
+        } else if (s == "-j") {
+            key = "jobs";
         } else if (s == "-v") {
             ++a.verbosity;
             continue;

@@ -60,7 +60,8 @@ const char* const calibrate_help =
     "  --sensor      homography (default; Tezaur eq. 5) or affine\n"
     "  --outliers PX drop corners with a residual above PX pixels and solve again\n"
     "  --images DIR --board SPEC  detect the chart in DIR's images first (as axcam detect);\n"
-    "                the observations go to DIR/observations.json unless --observations FILE\n"
+    "                the observations go to DIR/observations.json unless --observations FILE;\n"
+    "                -j N: N images at once (default: all cores)\n"
     "  --report-dir DIR  also write the report (as axcam report: pictures, report.json)\n"
     "  --compare [--folds N]  fit Scaramuzza's, central 6, non-central 4+2 and 6+2 rows and\n"
     "                cross-validate them (leave views out, N = 5 folds); -o then writes the row\n"
@@ -68,13 +69,14 @@ const char* const calibrate_help =
     "                elsewhere (poses re-fitted) to the table\n";
 
 const char* const detect_help =
-    "usage: axcam detect IMAGES... --board SPEC -o OBS.json [--status STATUS.json]\n"
+    "usage: axcam detect IMAGES... --board SPEC -o OBS.json [--status STATUS.json] [-j N]\n"
     "  Finds the chart's corners (sub-pixel) in each image and writes the observations\n"
     "  that axcam calibrate reads. SPEC: checkerboard:COLSxROWS:SQUARE (whole boards only)\n"
     "  or charuco:COLSxROWS:SQUARE[:MARKER[:DICT]] (partial boards too); COLSxROWS counts\n"
     "  inner corners, lengths in metres. Each image gets a status; unusable images are\n"
     "  reported and skipped (docs/detection.md), among them images of another size than\n"
-    "  most (a session is one camera).\n";
+    "  most (a session is one camera). -j N (--jobs N): N images searched at once, 1..1024\n"
+    "  (default: all cores); the output is the same for every N.\n";
 
 static json status_json(const std::vector<ImageStatus>& status)
 {
@@ -88,11 +90,12 @@ static json status_json(const std::vector<ImageStatus>& status)
 // outputs; *summary: "detect: N of M images used", for the caller to print
 // with "-> OBS.json" once the file is written.
 static Observations detect_and_write(const std::vector<std::string>& images, const std::string& board_spec,
-                                     const std::string& obs_path, const std::string& status_path,
+                                     const std::string& obs_path, const std::string& status_path, int threads,
                                      OutputSet& outputs, std::string* summary)
 {
     const BoardSpec board = parse_board(board_spec);
     DetectOptions o;
+    o.threads = threads;
     const Detection d = detect_images(images, board, o);
     size_t used = 0;
     for (const auto& s : d.status) {
@@ -109,6 +112,17 @@ static Observations detect_and_write(const std::vector<std::string>& images, con
     return d.observations;
 }
 
+// -j N (--jobs N): images detected at once; 0 (not given): all cores.
+static int jobs(const Args& a)
+{
+    try {
+        return integer(a, "jobs", 0, 1, 1024);
+    } catch (const std::invalid_argument&) {
+        throw std::invalid_argument("-j (--jobs) expects a whole number of images at once in [1, 1024], got '" +
+                                    a.get("jobs") + "'");
+    }
+}
+
 int cmd_detect(const Args& a)
 {
     if (a.positional.empty()) throw std::invalid_argument("detect: give the images");
@@ -117,7 +131,8 @@ int cmd_detect(const Args& a)
     refuse_same_outputs(a, {"output", "status"});
     OutputSet outputs;
     std::string summary;
-    detect_and_write(a.positional, a.get("board"), a.get("output"), a.get("status", ""), outputs, &summary);
+    detect_and_write(a.positional, a.get("board"), a.get("output"), a.get("status", ""), jobs(a), outputs,
+                     &summary);
     outputs.commit();
     std::printf("%s -> %s\n", summary.c_str(), a.get("output").c_str());
     return 0;
@@ -254,7 +269,7 @@ static Observations observations_for(const Args& a, OutputSet& outputs)
     const std::string dir = a.get("images");
     const std::string obs_path = a.get("observations", (std::filesystem::path(dir) / "observations.json").string());
     std::string summary;
-    Observations obs = detect_and_write(images_in(dir), a.get("board"), obs_path, "", outputs, &summary);
+    Observations obs = detect_and_write(images_in(dir), a.get("board"), obs_path, "", jobs(a), outputs, &summary);
     std::printf("%s (%s is written with the calibration)\n", summary.c_str(), obs_path.c_str());
     return obs;
 }
@@ -353,6 +368,7 @@ static ReportResult stage_report(const Observations& obs, const CalibrationResul
 
 int cmd_calibrate(const Args& a)
 {
+    if (a.has("jobs") && !a.has("images")) throw std::invalid_argument("calibrate: -j applies to --images only");
     if (a.has("rig")) return cmd_calibrate_rig(a);
     refuse_same_outputs(a, {"output", "report", "observations"});
     OutputSet outputs;  // every file lands at the end, or none
@@ -381,9 +397,9 @@ int cmd_calibrate(const Args& a)
     return 0;
 }
 
-const Command detect_command = {"detect", detect_help, cmd_detect, {}, {"board", "output", "status"}};
+const Command detect_command = {"detect", detect_help, cmd_detect, {}, {"board", "jobs", "output", "status"}};
 const Command calibrate_command = {"calibrate", calibrate_help, cmd_calibrate, {"compare", "force", "linear-only", "rig"},
-                                   {"board", "centre", "cost", "dist-order", "folds", "images", "loss", "method",
+                                   {"board", "centre", "cost", "dist-order", "folds", "images", "jobs", "loss", "method",
                                     "model", "observations", "outliers", "output", "reference", "report",
                                     "report-dir", "rig-frame", "sensor", "shift-order"}};
 const Command report_command = {"report", report_help, cmd_report, {}, {"output"}};

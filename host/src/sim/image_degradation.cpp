@@ -39,7 +39,7 @@ ImageFormation options_for_image(const ImageFormation& o, double& motion_angle)
 
 void motion_blur(cv::Mat& img, double length_px, double angle)
 {
-    if (!(length_px > 1)) return;
+    if (!(length_px > 0)) return;
     // The kernel: the line of length_px through the centre, anti-aliased by
     // sampling it densely; normalised to keep the mean level.
     const int half = int(std::ceil(length_px / 2)), size = 2 * half + 1;

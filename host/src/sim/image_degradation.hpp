@@ -24,7 +24,7 @@ void check_degradation(const ImageFormation& options);
 // `motion_angle` receives the drawn direction of the motion (rad).
 ImageFormation options_for_image(const ImageFormation& options, double& motion_angle);
 
-// A straight motion of length_px (> 1 to change anything) along angle,
+// A straight motion of length_px (0: none) along angle,
 // averaged over: a line kernel, replicated border (floating-point image).
 void motion_blur(cv::Mat& linear, double length_px, double angle);
 

@@ -2,11 +2,14 @@
 #include "vision/detect.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <map>
 #include <stdexcept>
+#include <thread>
 
 #include <opencv2/aruco.hpp>
 #include <opencv2/aruco/charuco.hpp>
@@ -501,10 +504,14 @@ std::vector<Corner> detect_one(const cv::Mat& grey, const BoardSpec& board, cons
 Detection detect_images(const std::vector<std::string>& paths, const BoardSpec& board, const DetectOptions& o)
 {
     Detection d;
+    d.status.resize(paths.size());
     std::vector<cv::Size> sizes(paths.size());  // empty: unreadable
     std::vector<std::vector<Corner>> found(paths.size());
-    for (size_t k = 0; k < paths.size(); ++k) {
-        ImageStatus st;
+    // Image k is read and searched by whichever worker takes it; its results
+    // land in slot k, so everything below is in path order whatever the
+    // thread count.
+    auto one = [&](size_t k) {
+        ImageStatus& st = d.status[k];
         st.image = paths[k];
         Image img;
         try {
@@ -517,7 +524,33 @@ Detection detect_images(const std::vector<std::string>& paths, const BoardSpec& 
             sizes[k] = grey.size();
             found[k] = detect_one(grey, board, o, st);
         }
-        d.status.push_back(std::move(st));
+    };
+    const size_t hardware = std::max(1u, std::thread::hardware_concurrency());
+    const size_t workers = std::min(paths.size(), o.threads > 0 ? size_t(o.threads) : hardware);
+    if (workers <= 1) {
+        for (size_t k = 0; k < paths.size(); ++k) one(k);
+    } else {
+        // One image per worker at a time, OpenCV single-threaded inside
+        // (docs/detection.md: images in parallel beat OpenCV's own threads).
+        const int cv_threads = cv::getNumThreads();
+        cv::setNumThreads(1);
+        std::atomic<size_t> next{0};
+        std::vector<std::exception_ptr> failed(paths.size());
+        std::vector<std::thread> pool;
+        for (size_t w = 0; w < workers; ++w)
+            pool.emplace_back([&] {
+                for (size_t k; (k = next++) < paths.size();) {
+                    try {
+                        one(k);
+                    } catch (...) {
+                        failed[k] = std::current_exception();
+                    }
+                }
+            });
+        for (std::thread& t : pool) t.join();
+        cv::setNumThreads(cv_threads);
+        for (const std::exception_ptr& e : failed)
+            if (e) std::rethrow_exception(e);  // the first in path order, as serially
     }
     const cv::Size size = session_size(sizes, d.status);
     const size_t same = size_t(std::count(sizes.begin(), sizes.end(), size));

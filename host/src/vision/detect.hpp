@@ -33,6 +33,9 @@ struct DetectOptions {
     // reject the image if a second board shows up (costs a second search).
     bool reject_second_board = true;
     int verbosity = 0;  // 1: one line per image on stderr
+    // detect_images: images searched at once (<= 0: all cores; 1: one after
+    // the other, in path order); the results do not depend on it.
+    int threads = 0;
 };
 
 struct ImageStatus {
