@@ -161,4 +161,5 @@ help:
 -include tools/cross/cross.mk
 -include examples/firmware-m4/firmware.mk
 -include tools/bench/bench.mk
+-include tools/detect_accuracy/detect_accuracy.mk
 -include tools/fuzz/fuzz.mk

@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include "sim/synth.hpp"
 #include "sim/truth_lens.hpp"
 
 namespace axcam {
@@ -54,18 +53,6 @@ std::vector<CornerError> corner_errors(const TruthModel& truth, const Pose& pose
     }
     if (half_turn) *half_turn = turned;
     return best;
-}
-
-std::vector<int> corners_in_view(const TruthModel& truth, const Pose& pose, const BoardSpec& board)
-{
-    SynthOptions o;  // visible_corners() reads the board from SynthOptions
-    o.board_cols = board.cols;
-    o.board_rows = board.rows;
-    o.square_m = board.square_m;
-    std::vector<int> ids;
-    for (const Corner& c : visible_corners(truth, pose, o))
-        ids.push_back(int(std::lround(c.Y / board.square_m)) * board.cols + int(std::lround(c.X / board.square_m)));
-    return ids;
 }
 
 }  // namespace axcam

@@ -28,8 +28,4 @@ struct CornerError {
 std::vector<CornerError> corner_errors(const TruthModel& truth, const Pose& pose, const BoardSpec& board,
                                        const std::vector<Corner>& corners, bool* half_turn = nullptr);
 
-// The ids of the board's corners the truth projects onto the sensor at the
-// pose (at least 0.1 m in front of the lens, as synthesize() counts them).
-std::vector<int> corners_in_view(const TruthModel& truth, const Pose& pose, const BoardSpec& board);
-
 }  // namespace axcam
