@@ -5,8 +5,9 @@
 // For every synthetic lens and both board kinds (plain checkerboard, ChArUco)
 // it synthesizes a session (axcam::synthesize, seed 1, no pixel noise: its
 // observations are the exact pixels of the corners in view), renders each
-// view (axcam::ChartRenderer; fisheye190-vga with the hard image formation:
-// blur 0.6..1.5 px per image, noise 3 grey levels, JPEG 70), runs
+// view (axcam::ChartRenderer; fisheye190-vga with a 6x7 board, 60 mm squares,
+// ChArUco 117 mm with DICT_4X4_50 markers of 88 mm, and the hard image
+// formation: blur 0.6..1.5 px per image, noise 3 grey levels, JPEG 70), runs
 // detect_view with its default options and prints per lens and board:
 //   in view   views with >= 60 % of the board's corners in view
 //   target    the boards that must be found: a plain checkerboard wholly in
@@ -70,16 +71,21 @@ Case make_case(const std::string& lens, const std::string& kind, int views)
     c.synth.noise_px = 0;
     c.synth.heldout_views = 0;
     c.synth.test_points_per_depth = 0;
+    std::string markers;  // ChArUco: the default markers (0.7 square, DICT_5X5_1000)
     if (lens == "fisheye190-vga") {
+        // 6x7 at 60 mm; ChArUco's marker bits need more: 117 mm squares with
+        // 4x4 markers (bits of about 2.5 px at 1 m on the axis)
+        const bool charuco = kind == "charuco";
         c.synth.board_cols = 6;
         c.synth.board_rows = 7;
-        c.synth.square_m = 0.06;
+        c.synth.square_m = charuco ? 0.117 : 0.06;
+        if (charuco) markers = ":0.088:DICT_4X4_50";
         c.formation.blur_max_sigma_px = 1.5;
         c.formation.noise_sigma = 3;
         c.formation.jpeg_quality = 70;
     }
     c.board = axcam::parse_board(kind + ":" + std::to_string(c.synth.board_cols) + "x" +
-                                 std::to_string(c.synth.board_rows) + ":" + std::to_string(c.synth.square_m));
+                                 std::to_string(c.synth.board_rows) + ":" + std::to_string(c.synth.square_m) + markers);
     return c;
 }
 
