@@ -17,9 +17,10 @@
 // Accuracy: axcam's corners against the true lens's projection of the chart
 // points at the true pose (sim/corner_truth.hpp).
 //
-// Whole session: axcam::detect_images over every view of each session
-// (PNG files in a temporary folder), wall time with one image at a time
-// (threads = 1) and with all cores (threads = 0).
+// Whole session: axcam::detect_images over the views of each session (PNG
+// files in a temporary folder; fisheye185: its first 8 views, fisheye190-vga:
+// all 36), wall time with one image at a time (threads = 1) and with all
+// cores (threads = 0).
 //
 // Timings are printed, never checked: the program exits 0 whatever they are.
 #include <stdlib.h>
@@ -208,8 +209,8 @@ int main()
                 return images[v];
             };
             per_image(c, s, image);
-            // the first 12 views: a session's worth of time at 2448x2048
-            whole_session(c, s, c.synth.lens == "fisheye185" ? 12 : images.size(), image);
+            // at 2448x2048 the first 8 views: enough to see the speed-up
+            whole_session(c, s, c.synth.lens == "fisheye185" ? 8 : images.size(), image);
         }
     } catch (const std::exception& e) {
         std::fprintf(stderr, "bench_detect: %s\n", e.what());
