@@ -153,8 +153,8 @@ void test_degradations(void**)
     assert_false(render(moved) == render(plain));
 }
 
-// axcam detect -j 1 and -j 4 on a rendered hard session: the same
-// observations, statuses and lines.
+// axcam detect -j 1, -j 4 and without -j on a rendered hard session: the
+// same observations, statuses and lines.
 void test_jobs_same_output(void**)
 {
     TempDir tmp("axcam-hard");
@@ -172,6 +172,10 @@ void test_jobs_same_output(void**)
     assert_true(slurp(tmp.file("s1")) == slurp(tmp.file("s4")));
     assert_true(one.out.substr(0, one.out.rfind("->")) == four.out.substr(0, four.out.rfind("->")));
     assert_true(slurp(tmp.file("o.json")).find("\"corners\"") != std::string::npos);
+    // without -j: all cores, the same again
+    const Run all = run_axcam("detect " + images + " -o " + tmp.file("oa.json"));
+    assert_int_equal(all.status, 0);
+    assert_true(slurp(tmp.file("o.json")) == slurp(tmp.file("oa.json")));
 }
 
 // Bad -j and image-formation values: exit 2 with the option named, nothing written.

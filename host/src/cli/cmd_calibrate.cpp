@@ -115,6 +115,7 @@ static Observations detect_and_write(const std::vector<std::string>& images, con
 // -j N (--jobs N): images detected at once; 0 (not given): all cores.
 static int jobs(const Args& a)
 {
+    if (!a.has("jobs")) return 0;
     try {
         return integer(a, "jobs", 0, 1, 1024);
     } catch (const std::invalid_argument&) {
