@@ -66,6 +66,29 @@ void check_options(const ChartRenderOptions& o)
         throw std::invalid_argument("render: margin must be 0..100 squares");
 }
 
+// AprilGrid: every tag's 10 x 10 bits as printed (board.hpp), row-major from
+// the tag's top-left, 0 black: OpenCV's drawn 36h11 marker with a border of 2
+// bits, turned by a half turn (as Kalibr prints it).
+std::vector<uint8_t> aprilgrid_bits(const BoardSpec& board)
+{
+    if (!(board.spacing > 0 && board.spacing <= 1) || board.cols % 2 || board.rows % 2 ||
+        board.cols * board.rows / 4 > kAprilTags36h11)
+        throw std::invalid_argument("render: bad AprilGrid");
+    const cv::Ptr<cv::aruco::Dictionary> dict = cv::aruco::getPredefinedDictionary(cv::aruco::DICT_APRILTAG_36h11);
+    const int tags_c = board.cols / 2, tags_r = board.rows / 2;
+    std::vector<uint8_t> bits(size_t(tags_c) * tags_r * 100);
+    for (int r = 0; r < tags_r; ++r)
+        for (int c = 0; c < tags_c; ++c) {
+            cv::Mat tag;
+            cv::aruco::drawMarker(dict, board.tag_id(c, r), 10, tag, 2);
+            cv::rotate(tag, tag, cv::ROTATE_180);
+            uint8_t* out = &bits[size_t(r * tags_c + c) * 100];
+            for (int y = 0; y < 10; ++y)
+                for (int x = 0; x < 10; ++x) out[y * 10 + x] = tag.at<uint8_t>(y, x) > 127;
+        }
+    return bits;
+}
+
 }  // namespace
 
 // ---- the renderer -----------------------------------------------------------------
@@ -76,12 +99,16 @@ struct ChartRenderer::Impl {
     // ChArUco: OpenCV's drawn board, texel_per_square px per square, row 0 at chart Y = -square.
     cv::Mat charuco;
     int texel_per_square = 0;
+    // AprilGrid: each tag's 10 x 10 bits (border included) as printed, 0 black;
+    // tag (c, r) from the top-left at [(r * cols / 2 + c) * 100].
+    std::vector<uint8_t> tag_bits;
 
     Impl(const ChartCamera& camera, const BoardSpec& b, int threads) : rays(camera, threads), board(b) {}
 
     // Grey level of the printed chart at chart (X, Y), or -1 off the paper.
     double chart_level(double X, double Y, double margin) const
     {
+        if (board.kind == BoardSpec::AprilGrid) return aprilgrid_level(X, Y, margin);
         const double s = board.square_m;
         const double lo = -s * (1 + margin);
         if (X < lo || Y < lo || X > board.cols * s + s * margin || Y > board.rows * s + s * margin) return -1;
@@ -95,6 +122,26 @@ struct ChartRenderer::Impl {
         const int tx = std::min(charuco.cols - 1, int(gx * texel_per_square));
         const int ty = std::min(charuco.rows - 1, int(gy * texel_per_square));
         return kBlack + (kWhite - kBlack) * charuco.at<uint8_t>(ty, tx) / 255.0;
+    }
+
+    // AprilGrid (board.hpp): tags of edge t at pitch (1 + spacing) t from the
+    // chart origin; where a column of gaps crosses a row of gaps (the outer
+    // ones included) a black square; the paper reaches `margin` tags further.
+    double aprilgrid_level(double X, double Y, double margin) const
+    {
+        const double t = board.square_m, gap = board.spacing * t, pitch = t + gap;
+        const int tags_c = board.cols / 2, tags_r = board.rows / 2;
+        const double lo = -gap - margin * t;
+        const double hi_x = tags_c * pitch + margin * t, hi_y = tags_r * pitch + margin * t;
+        if (X < lo || Y < lo || X > hi_x || Y > hi_y) return -1;
+        const double fc = std::floor(X / pitch), fr = std::floor(Y / pitch);
+        const double x = X - fc * pitch, y = Y - fr * pitch;  // within the cell [0, pitch)^2
+        const long c = long(fc), r = long(fr);
+        if (c < -1 || r < -1 || c >= tags_c || r >= tags_r) return kWhite;
+        if (x >= t && y >= t) return kBlack;  // a gap crossing
+        if (x >= t || y >= t || c < 0 || r < 0) return kWhite;
+        const int bx = std::min(9, int(x / t * 10)), by = std::min(9, int(y / t * 10));
+        return tag_bits[size_t(r * tags_c + c) * 100 + size_t(by) * 10 + size_t(bx)] ? kWhite : kBlack;
     }
 
     // Grey level seen along a camera-frame ray; *hit (optional) receives the
@@ -133,6 +180,7 @@ ChartRenderer::ChartRenderer(const ChartCamera& camera, const BoardSpec& board, 
     Impl& m = *impl_;
     if (board.cols < 2 || board.rows < 2 || !(board.square_m > 0) || !std::isfinite(board.square_m))
         throw std::invalid_argument("render: bad board");
+    if (board.kind == BoardSpec::AprilGrid) m.tag_bits = aprilgrid_bits(board);
     if (board.kind == BoardSpec::Charuco) {
         const int dict = aruco_dictionary_id(board.dictionary);
         if (dict < 0) throw std::invalid_argument("render: unknown dictionary " + board.dictionary);

@@ -36,7 +36,8 @@ BoardSpec parse_board(const std::string& spec)
 {
     auto bad = [&](const std::string& why) {
         return std::invalid_argument("--board '" + spec + "': " + why +
-                                     " (checkerboard:COLSxROWS:SQUARE or charuco:COLSxROWS:SQUARE[:MARKER[:DICT]])");
+                                     " (checkerboard:COLSxROWS:SQUARE, charuco:COLSxROWS:SQUARE[:MARKER[:DICT]] or "
+                                     "aprilgrid:COLSxROWS:TAG:SPACING)");
     };
     std::vector<std::string> parts;
     size_t start = 0;
@@ -48,19 +49,40 @@ BoardSpec parse_board(const std::string& spec)
     BoardSpec b;
     if (parts[0] == "checkerboard") b.kind = BoardSpec::Checkerboard;
     else if (parts[0] == "charuco") b.kind = BoardSpec::Charuco;
+    else if (parts[0] == "aprilgrid") b.kind = BoardSpec::AprilGrid;
     else throw bad("unknown board kind '" + parts[0] + "'");
-    const size_t max_parts = b.kind == BoardSpec::Charuco ? 5 : 3;
-    if (parts.size() < 3 || parts.size() > max_parts) throw bad("wrong number of fields");
+    const size_t min_parts = b.kind == BoardSpec::AprilGrid ? 4 : 3;
+    const size_t max_parts = b.kind == BoardSpec::Charuco ? 5 : min_parts;
+    if (parts.size() < min_parts || parts.size() > max_parts) throw bad("wrong number of fields");
+    auto number = [&](const std::string& s, const std::string& why) {
+        char* end = nullptr;
+        const double v = std::strtod(s.c_str(), &end);
+        if (s.empty() || *end || !std::isfinite(v) || !(v > 0)) throw bad(why);
+        return v;
+    };
+    auto length = [&](const std::string& s, const char* what) {
+        return number(s, std::string(what) + " must be a length > 0 in metres");
+    };
     char tail = 0;
+    if (b.kind == BoardSpec::AprilGrid) {
+        // COLSxROWS counts tags; the corner grid has two corners per tag along each axis
+        int tags_c = 0, tags_r = 0;
+        if (std::sscanf(parts[1].c_str(), "%dx%d%c", &tags_c, &tags_r, &tail) != 2 || tags_c < 1 || tags_r < 1 ||
+            tags_c > kAprilTags36h11 || tags_r > kAprilTags36h11)
+            throw bad("COLSxROWS must be two integers >= 1 (tags), e.g. 6x6");
+        if (tags_c * tags_r > kAprilTags36h11)
+            throw bad(std::to_string(tags_c * tags_r) + " tags, but AprilTag 36h11 has only " +
+                      std::to_string(kAprilTags36h11));
+        b.cols = 2 * tags_c;
+        b.rows = 2 * tags_r;
+        b.square_m = length(parts[2], "TAG");
+        b.spacing = number(parts[3], "SPACING must be the gap between tags as a fraction of the tag, 0 < SPACING <= 1");
+        if (b.spacing > 1) throw bad("SPACING must be the gap between tags as a fraction of the tag, 0 < SPACING <= 1");
+        return b;
+    }
     if (std::sscanf(parts[1].c_str(), "%dx%d%c", &b.cols, &b.rows, &tail) != 2 || b.cols < 2 || b.rows < 2 ||
         b.cols > 1000 || b.rows > 1000)
         throw bad("COLSxROWS must be two integers >= 2 (inner corners), e.g. 14x10");
-    auto length = [&](const std::string& s, const char* what) {
-        char* end = nullptr;
-        const double v = std::strtod(s.c_str(), &end);
-        if (s.empty() || *end || !std::isfinite(v) || !(v > 0)) throw bad(std::string(what) + " must be a length > 0 in metres");
-        return v;
-    };
     b.square_m = length(parts[2], "SQUARE");
     if (b.kind == BoardSpec::Charuco) {
         b.marker_m = parts.size() > 3 ? length(parts[3], "MARKER") : 0.7 * b.square_m;

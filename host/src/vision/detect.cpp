@@ -14,6 +14,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "io/image_io.hpp"
+#include "vision/detect_aprilgrid.hpp"
 
 namespace axcam {
 
@@ -419,6 +420,7 @@ bool detect_view(const cv::Mat& grey_in, const BoardSpec& board, const DetectOpt
     }
     if (board.cols < 2 || board.rows < 2 || !(board.square_m > 0)) throw std::invalid_argument("bad board spec");
     const cv::Mat& grey = grey_in;
+    if (board.kind == BoardSpec::AprilGrid) return detect_aprilgrid(grey, board, o, corners, reason);
     Grid grid(board.cols, board.rows);
     const bool found = board.kind == BoardSpec::Charuco ? detect_charuco(grey, board, o, grid, reason)
                                                         : detect_checkerboard(grey, board, o, grid, reason);

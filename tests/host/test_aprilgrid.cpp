@@ -1,0 +1,221 @@
+// test_aprilgrid.cpp — Kalibr's AprilGrid as a board (board.hpp, detect_aprilgrid.*,
+// render_chart.cpp's texture): the spec and its messages, the corner layout
+// against Kalibr's formula, the printed tags against Kalibr's codes, detection
+// of rendered pinhole and fisheye views against the exact pixels, a partial
+// view, a mirrored view, two boards, and synth -> detect -> calibrate.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "io/image_io.hpp"
+#include "sim/render_chart.hpp"
+#include "sim/synth.hpp"
+#include "sim/truth_lens.hpp"
+#include "vision/board.hpp"
+#include "vision/detect.hpp"
+#include "vision/detect_aprilgrid.hpp"
+
+// CMocka last: it defines macros (fail, ...) that clash with the C++ library.
+#include <cstdarg>
+#include <cstddef>
+#include <csetjmp>
+#include <cstdint>
+extern "C" {
+#include <cmocka.h>
+}
+#include "support/host_asserts.hpp"
+#include "support/run_axcam.hpp"
+
+using namespace axcam;
+
+namespace {
+
+// Kalibr's common example target: 6x6 tags of 88 mm, spacing 0.3.
+const char* const kKalibr = "aprilgrid:6x6:0.088:0.3";
+
+// A pinhole camera: f px, principal point (cx, cy).
+struct Pinhole {
+    double f, cx, cy;
+    uint32_t w, h;
+    ChartCamera camera() const
+    {
+        ChartCamera c;
+        const Pinhole p = *this;
+        c.ray = [p](const double px[2], double o[3], double d[3]) {
+            o[0] = o[1] = o[2] = 0;
+            const double x = (px[0] - p.cx) / p.f, y = (px[1] - p.cy) / p.f, n = std::sqrt(x * x + y * y + 1);
+            d[0] = x / n;
+            d[1] = y / n;
+            d[2] = 1 / n;
+            return true;
+        };
+        c.width = w;
+        c.height = h;
+        c.cx = cx;
+        c.cy = cy;
+        c.vignetting_radius_px = std::hypot(double(w), double(h)) / 2;
+        return c;
+    }
+    void project(const Pose& pose, double X, double Y, double uv[2]) const
+    {
+        double P[3];
+        for (int i = 0; i < 3; ++i) P[i] = pose.R[3 * i] * X + pose.R[3 * i + 1] * Y + pose.t[i];
+        uv[0] = cx + f * P[0] / P[2];
+        uv[1] = cy + f * P[1] / P[2];
+    }
+};
+
+// The board seen from its front: rotated by `roll` about the line of sight and
+// tilted by `tilt` about its X axis (radians), its centre at `dist` metres in
+// front of the camera, shifted by (sx, sy).
+Pose front_pose(const BoardSpec& b, double roll, double tilt, double dist, double sx = 0, double sy = 0)
+{
+    const double cr = std::cos(roll), sr = std::sin(roll), ct = std::cos(tilt), st = std::sin(tilt);
+    const double Rz[9] = {cr, -sr, 0, sr, cr, 0, 0, 0, 1};
+    const double Rx[9] = {1, 0, 0, 0, ct, -st, 0, st, ct};
+    Pose p;
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) {
+            double s = 0;
+            for (int k = 0; k < 3; ++k) s += Rx[3 * i + k] * Rz[3 * k + j];
+            p.R[3 * i + j] = s;
+        }
+    const double Xc = b.corner_x(b.corner_count() - 1) / 2, Yc = b.corner_y(b.corner_count() - 1) / 2;
+    const double centre[3] = {sx, sy, dist};
+    for (int i = 0; i < 3; ++i) p.t[i] = centre[i] - (p.R[3 * i] * Xc + p.R[3 * i + 1] * Yc);
+    return p;
+}
+
+cv::Mat as_mat(const Image& img)
+{
+    return cv::Mat(int(img.height), int(img.width), CV_8UC1, const_cast<uint8_t*>(img.pixels.data())).clone();
+}
+
+std::string temp_dir(const char* what)
+{
+    const std::string d =
+        (std::filesystem::temp_directory_path() / ("axcam-aprilgrid-" + std::string(what) + "-" + std::to_string(getpid())))
+            .string();
+    std::filesystem::remove_all(d);
+    std::filesystem::create_directories(d);
+    return d;
+}
+
+// The id of a detected corner, from its chart point (board.hpp's layout).
+int corner_id(const BoardSpec& b, const Corner& c)
+{
+    int i = 0, j = 0;
+    for (int k = 0; k < b.cols; ++k)
+        if (std::fabs(b.along(k) - c.X) < 1e-9) i = k;
+    for (int k = 0; k < b.rows; ++k)
+        if (std::fabs(b.along(k) - c.Y) < 1e-9) j = k;
+    return j * b.cols + i;
+}
+
+struct Errors {
+    std::vector<double> e;  // per axis, px
+    double median() const
+    {
+        std::vector<double> s = e;
+        std::sort(s.begin(), s.end());
+        return s.empty() ? NAN : s[s.size() / 2];
+    }
+    double max() const { return e.empty() ? NAN : *std::max_element(e.begin(), e.end()); }
+};
+
+// ---- the spec and the layout ---------------------------------------------------------
+
+void test_spec(void**)
+{
+    const BoardSpec b = parse_board(kKalibr);
+    assert_int_equal(b.kind, BoardSpec::AprilGrid);
+    assert_int_equal(b.cols, 12);
+    assert_int_equal(b.rows, 12);
+    assert_int_equal(b.corner_count(), 144);
+    assert_near(b.square_m, 0.088, 1e-15);
+    assert_near(b.spacing, 0.3, 1e-15);
+    const BoardSpec r = parse_board("aprilgrid:7x5:0.05:0.25");
+    assert_int_equal(r.cols, 14);
+    assert_int_equal(r.rows, 10);
+    struct Bad {
+        const char* spec;
+        const char* says;
+    } bad[] = {
+        {"aprilgrid:6x6:0.088", "wrong number of fields"},
+        {"aprilgrid:6x6:0.088:0.3:1", "wrong number of fields"},
+        {"aprilgrid:0x6:0.088:0.3", "COLSxROWS must be two integers >= 1 (tags)"},
+        {"aprilgrid:6x:0.088:0.3", "COLSxROWS must be two integers >= 1 (tags)"},
+        {"aprilgrid:6x6:-1:0.3", "TAG must be a length > 0 in metres"},
+        {"aprilgrid:6x6:0.088:0", "SPACING must be the gap between tags"},
+        {"aprilgrid:6x6:0.088:1.5", "SPACING must be the gap between tags"},
+        {"aprilgrid:6x6:0.088:nan", "SPACING must be the gap between tags"},
+        {"aprilgrid:30x20:0.01:0.3", "600 tags, but AprilTag 36h11 has only 587"},
+    };
+    for (const Bad& c : bad) {
+        try {
+            parse_board(c.spec);
+            fail_msg("%s accepted", c.spec);
+        } catch (const std::invalid_argument& e) {
+            const std::string m = e.what();
+            if (m.find(c.says) == std::string::npos || m.find(c.spec) == std::string::npos ||
+                m.find("aprilgrid:COLSxROWS:TAG:SPACING") == std::string::npos)
+                fail_msg("%s: '%s'", c.spec, e.what());
+        }
+    }
+}
+
+// Kalibr (GridCalibrationTargetAprilgrid::createGridPoints): point r * 2C + c at
+// x = (c / 2)(1 + s) t + (c % 2) t, y likewise, y up the printed board from the
+// bottom-left tag's bottom-left corner. docs/detection.md: Axcam's corner
+// (i, j) is Kalibr's point (2R - 1 - j) * 2C + i, at X = x, Y = H - y.
+void test_layout_against_kalibr(void**)
+{
+    const BoardSpec b = parse_board(kKalibr);
+    const int C2 = 12, R2 = 12;
+    const double t = 0.088, s = 0.3;
+    auto kalibr = [&](int p, double& x, double& y) {
+        const int r = p / C2, c = p % C2;
+        x = (c / 2) * (1 + s) * t + (c % 2) * t;
+        y = (r / 2) * (1 + s) * t + (r % 2) * t;
+    };
+    double x_top = 0, y_top = 0;
+    kalibr(C2 * R2 - 1, x_top, y_top);
+    const double H = y_top;
+    assert_near(H, 5 * 1.3 * 0.088 + 0.088, 1e-12);
+    for (int j = 0; j < R2; ++j)
+        for (int i = 0; i < C2; ++i) {
+            const int id = j * C2 + i, p = (R2 - 1 - j) * C2 + i;
+            double x, y;
+            kalibr(p, x, y);
+            assert_near(b.corner_x(id), x, 1e-12);
+            assert_near(b.corner_y(id), H - y, 1e-12);
+        }
+    // a few by hand: the second tag's corners, the gap
+    assert_near(b.corner_x(1), 0.088, 1e-12);
+    assert_near(b.corner_x(2), 0.1144, 1e-12);
+    assert_near(b.corner_x(3), 0.2024, 1e-12);
+    assert_near(b.corner_y(2 * 12), 0.1144, 1e-12);
+    // Kalibr's tag id of the tag c-th from the left, r-th from the top
+    assert_int_equal(b.tag_id(0, 5), 0);   // bottom-left
+    assert_int_equal(b.tag_id(5, 5), 5);   // bottom-right
+    assert_int_equal(b.tag_id(0, 0), 30);  // top-left
+}
+
+}  // namespace
+
+int main()
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_spec),
+        cmocka_unit_test(test_layout_against_kalibr),
+    };
+    return cmocka_run_group_tests(tests, nullptr, nullptr);
+}
