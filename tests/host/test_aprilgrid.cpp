@@ -209,6 +209,97 @@ void test_layout_against_kalibr(void**)
     assert_int_equal(b.tag_id(0, 0), 30);  // top-left
 }
 
+// ---- the printed tags -----------------------------------------------------------------
+
+// Kalibr's kalibr_create_target_pdf draws tag k from AprilTag 36h11 code k: bit
+// (6i + j) of the code, MSB first after its half turn, is the cell in row i from
+// the top and column j from the left of the 6x6 code area, black where the bit is
+// 0, inside a black border 2 cells wide; tag 0 at the bottom-left of the board.
+void test_tags_as_kalibr_prints_them(void**)
+{
+    const BoardSpec b = parse_board("aprilgrid:3x2:0.05:0.3");
+    const Pinhole ph{1000, 639.5, 479.5, 1280, 960};
+    const Pose pose = front_pose(b, 0, 0, 0.3);
+    ChartRenderOptions o;
+    o.blur_sigma_px = 0;
+    o.noise_sigma = 0;
+    o.vignetting = 0;
+    const cv::Mat img = as_mat(render_chart_view(ph.camera(), pose, b, o));
+    const unsigned long long codes[] = {0xd5d628584ULL, 0xd97f18b49ULL, 0xdd280910eULL,
+                                        0xe479e9c98ULL, 0xebcbca822ULL, 0xf31dab3acULL};
+    int checked = 0;
+    for (int k = 0; k < 6; ++k) {
+        const int c = k % 3, r = 1 - k / 3;  // Kalibr's id k: from the bottom-left, row-major
+        for (int i = -2; i < 8; ++i)
+            for (int j = -2; j < 8; ++j) {
+                // the cell's centre, chart metres
+                const double X = c * 1.3 * 0.05 + (j + 2.5) * 0.005, Y = r * 1.3 * 0.05 + (i + 2.5) * 0.005;
+                double uv[2];
+                ph.project(pose, X, Y, uv);
+                const bool black = img.at<uint8_t>(int(std::lround(uv[1])), int(std::lround(uv[0]))) < 125;
+                const bool border = i < 0 || j < 0 || i >= 6 || j >= 6;
+                const bool want = border || !((codes[k] >> (35 - (6 * i + j))) & 1);
+                if (black != want) fail_msg("tag %d cell (%d, %d): black %d, Kalibr %d", k, i, j, black, want);
+                ++checked;
+            }
+    }
+    // the gap crossings are black, the gaps between them white
+    double uv[2];
+    ph.project(pose, 0.05 + 0.0075, 0.05 + 0.0075, uv);
+    assert_true(img.at<uint8_t>(int(std::lround(uv[1])), int(std::lround(uv[0]))) < 125);
+    ph.project(pose, -0.0075, -0.0075, uv);
+    assert_true(img.at<uint8_t>(int(std::lround(uv[1])), int(std::lround(uv[0]))) < 125);
+    ph.project(pose, 0.05 + 0.0075, 0.025, uv);
+    assert_true(img.at<uint8_t>(int(std::lround(uv[1])), int(std::lround(uv[0]))) > 125);
+    assert_int_equal(checked, 600);
+}
+
+// ---- detection ----------------------------------------------------------------------
+
+// Every detected corner against the exact pixel of its chart point; fails on a
+// corner further than `worst` px (a mislabelled one is a tag away).
+template <class Project>
+Errors corner_errors(const BoardSpec& b, const std::vector<Corner>& corners, Project project, double worst)
+{
+    Errors e;
+    for (const Corner& c : corners) {
+        double uv[2];
+        project(c.X, c.Y, uv);
+        const double du = std::fabs(c.u - uv[0]), dv = std::fabs(c.v - uv[1]);
+        if (!(du <= worst && dv <= worst))
+            fail_msg("corner %d at (%.2f, %.2f), truth (%.2f, %.2f)", corner_id(b, c), c.u, c.v, uv[0], uv[1]);
+        e.e.push_back(du);
+        e.e.push_back(dv);
+    }
+    return e;
+}
+
+void test_pinhole_views(void**)
+{
+    const BoardSpec b = parse_board(kKalibr);
+    const Pinhole ph{900, 639.5, 479.5, 1280, 960};
+    const ChartRenderer r(ph.camera(), b);
+    Errors all;
+    const double poses[][3] = {{0, 0, 0.9}, {0.3, 0.5, 1.0}, {-0.2, -0.7, 1.1}, {3.3, 0.4, 0.95}};
+    for (const auto& q : poses) {
+        const Pose pose = front_pose(b, q[0], q[1], q[2]);
+        const Image im = r.render(pose, ChartRenderOptions());
+        if (getenv("AG_DUMP")) write_png(std::string(getenv("AG_DUMP")) + "/p" + std::to_string(&q - poses) + ".png", im);
+        const cv::Mat img = as_mat(im);
+        std::vector<Corner> corners;
+        std::string reason;
+        const bool ok = detect_view(img, b, DetectOptions(), corners, reason);
+        if (!ok) fail_msg("pose (%g, %g, %g): %s", q[0], q[1], q[2], reason.c_str());
+        assert_int_equal(corners.size(), 144);
+        const Errors e = corner_errors(b, corners, [&](double X, double Y, double* uv) { ph.project(pose, X, Y, uv); }, 0.5);
+        all.e.insert(all.e.end(), e.e.begin(), e.e.end());
+    }
+    std::printf("  pinhole: %zu corners, per axis median %.3f px, max %.3f px\n", all.e.size() / 2, all.median(),
+                all.max());
+    assert_below(all.median(), 0.05);
+    assert_below(all.max(), 0.3);
+}
+
 }  // namespace
 
 int main()
@@ -216,6 +307,8 @@ int main()
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_spec),
         cmocka_unit_test(test_layout_against_kalibr),
+        cmocka_unit_test(test_tags_as_kalibr_prints_them),
+        cmocka_unit_test(test_pinhole_views),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

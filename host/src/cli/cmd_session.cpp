@@ -35,9 +35,12 @@ const char* const synth_help =
     "  --seed   random seed, 0..2^64-1 (1)   --board COLSxROWS inner corners (14x10)   --square M (0.04)\n"
     "  --distance MIN:MAX  camera to board centre, metres (0.3:1)\n"
     "  --tilt DEG          largest board tilt away from the line of sight (60)\n"
-    "  --render charuco|checkerboard  also render each view as\n"
+    "  --render charuco|checkerboard|aprilgrid[:SPACING]  also render each view as\n"
     "                      the camera would have seen it: DIR/images/*.png (blur, vignetting,\n"
-    "                      noise; docs/rendering.md); a ChArUco board lets partial views be read\n"
+    "                      noise; docs/rendering.md); a ChArUco board or an AprilGrid lets\n"
+    "                      partial views be read. aprilgrid: Kalibr's AprilGrid, --board counts\n"
+    "                      tags (COLSxROWS), --square is the tag's edge, SPACING the gap between\n"
+    "                      tags / the tag (0.3); detect it with the printed aprilgrid: spec\n"
     "  --patterns WxH[:WMxHM[:P]]  with --render: also render a W x H px screen (WM x HM m,\n"
     "                      default the board's inner-corner area; narrowest stripes P px,\n"
     "                      default 2) showing the Gray-code sequence at each view's pose:\n"
@@ -77,6 +80,25 @@ void set_distance(const std::string& spec, SynthOptions& o)
 }
 
 namespace {
+
+// --render aprilgrid[:SPACING]: --board counted tags; the corner grid has two
+// corners per tag along each axis. Returns the board spec for the images.
+std::string set_aprilgrid(const std::string& kind, SynthOptions& o)
+{
+    const std::vector<std::string> parts = split_fields(kind, ':');
+    std::vector<double> v;
+    o.tag_spacing = 0.3;  // Kalibr's common target
+    if (parts.size() > 2 || (parts.size() == 2 && (!split_numbers(parts[1], ':', v) || v.size() != 1 ||
+                                                   !(v[0] > 0 && v[0] <= 1))))
+        throw std::invalid_argument("--render aprilgrid[:SPACING] expects SPACING in (0, 1], got '" + kind + "'");
+    if (parts.size() == 2) o.tag_spacing = v[0];
+    char spec[128];
+    std::snprintf(spec, sizeof spec, "aprilgrid:%dx%d:%.10g:%.10g", o.board_cols, o.board_rows, o.square_m,
+                  o.tag_spacing);
+    o.board_cols *= 2;
+    o.board_rows *= 2;
+    return spec;
+}
 
 // --patterns WxH[:WMxHM[:P]]: the screen in pixels, its size in metres, the narrowest stripes.
 void set_patterns(const std::string& spec, ScreenSpec& screen, unsigned& stripe)
@@ -136,8 +158,12 @@ int cmd_synth(const Args& a)
     double step = 0, sigma_mm = 0.02;  // --dense, read before anything is written
     if (a.has("dense")) set_dense(a.get("dense"), step, sigma_mm);
     const std::string kind = a.get("render");
-    if (a.has("render") && kind != "charuco" && kind != "checkerboard")
-        throw std::invalid_argument("--render: charuco or checkerboard");
+    const bool aprilgrid = kind.rfind("aprilgrid", 0) == 0 && (kind.size() == 9 || kind[9] == ':');
+    if (a.has("render") && kind != "charuco" && kind != "checkerboard" && !aprilgrid)
+        throw std::invalid_argument("--render: charuco, checkerboard or aprilgrid[:SPACING]");
+    if (aprilgrid && (a.has("patterns") || a.has("dense")))
+        throw std::invalid_argument("synth: --patterns and --dense need a plain grid, not --render aprilgrid");
+    const std::string aprilgrid_spec = aprilgrid ? set_aprilgrid(kind, o) : "";
     const SynthResult r = synthesize(o);
     OutputSet outputs;  // every file lands at the end, or none
     outputs.add(dir + "/observations.json", observations_text(r.observations));
@@ -158,8 +184,9 @@ int cmd_synth(const Args& a)
                     sigma_mm, dir.c_str());
     }
     if (a.has("render")) {
-        char spec[96];
+        char spec[128];
         std::snprintf(spec, sizeof spec, "%s:%dx%d:%.10g", kind.c_str(), o.board_cols, o.board_rows, o.square_m);
+        if (aprilgrid) std::snprintf(spec, sizeof spec, "%s", aprilgrid_spec.c_str());
         const BoardSpec board = parse_board(spec);
         ChartRenderOptions ro;
         ro.seed = o.seed;

@@ -9,6 +9,7 @@
 
 #include "core/rng.hpp"
 #include "sim/truth_lens.hpp"
+#include "vision/board.hpp"
 
 namespace axcam {
 
@@ -115,6 +116,8 @@ void check_synth_options(const SynthOptions& o)
     if (!(o.noise_px >= 0) || !std::isfinite(o.noise_px)) throw std::invalid_argument("synth: noise must be >= 0");
     if (o.board_cols < 2 || o.board_rows < 2) throw std::invalid_argument("synth: board needs >= 2x2 corners");
     if (!(o.square_m > 0) || !std::isfinite(o.square_m)) throw std::invalid_argument("synth: square must be > 0");
+    if (!(o.tag_spacing >= 0 && o.tag_spacing <= 1) || (o.tag_spacing > 0 && (o.board_cols % 2 || o.board_rows % 2)))
+        throw std::invalid_argument("synth: an AprilGrid needs even corner counts and a spacing in (0, 1]");
     if (!(o.min_distance_m > 0 && o.min_distance_m <= o.max_distance_m) || !std::isfinite(o.max_distance_m))
         throw std::invalid_argument("synth: need 0 < min distance <= max distance");
     if (!(o.max_tilt_deg >= 0 && o.max_tilt_deg < 80)) throw std::invalid_argument("synth: tilt in [0, 80) deg");
@@ -122,14 +125,31 @@ void check_synth_options(const SynthOptions& o)
         throw std::invalid_argument("synth: bad counts");
 }
 
+namespace {
+
+// The chart's corner layout (board.hpp): a plain grid or an AprilGrid's.
+BoardSpec chart_layout(const SynthOptions& o)
+{
+    BoardSpec b;
+    b.kind = o.tag_spacing > 0 ? BoardSpec::AprilGrid : BoardSpec::Checkerboard;
+    b.cols = o.board_cols;
+    b.rows = o.board_rows;
+    b.square_m = o.square_m;
+    b.spacing = o.tag_spacing;
+    return b;
+}
+
+}  // namespace
+
 std::vector<Corner> visible_corners(const TruthModel& truth, const Pose& pose, const SynthOptions& o)
 {
+    const BoardSpec chart = chart_layout(o);
     std::vector<Corner> out;
     for (int j = 0; j < o.board_rows; ++j) {
         for (int i = 0; i < o.board_cols; ++i) {
             Corner c;
-            c.X = i * o.square_m;
-            c.Y = j * o.square_m;
+            c.X = chart.along(i);
+            c.Y = chart.along(j);
             Vec3 P;
             pose.chart_to_camera(c.X, c.Y, P.data());
             double uv[2];
@@ -206,7 +226,8 @@ SynthResult synthesize(const SynthOptions& o)
     r.observations.image_width = lens.image_width;
     r.observations.image_height = lens.image_height;
     r.truth.lens = lens;
-    const Vec3 board_centre = {(o.board_cols - 1) * o.square_m / 2, (o.board_rows - 1) * o.square_m / 2, 0};
+    const BoardSpec chart = chart_layout(o);
+    const Vec3 board_centre = {chart.along(o.board_cols - 1) / 2, chart.along(o.board_rows - 1) / 2, 0};
     const long max_attempts = 1000L * o.views;
 
     // One view: a pose, the corners it sees (exact pixels), then the noisy

@@ -22,6 +22,10 @@ struct SynthOptions {
     uint64_t seed = 1;
     int board_cols = 14, board_rows = 10;  // inner corners
     double square_m = 0.04;
+    // > 0: the chart is an AprilGrid (board.hpp): board_cols x board_rows
+    // corners (even counts, two per tag), tags of edge square_m, tag_spacing
+    // x square_m apart. 0: a plain grid of squares.
+    double tag_spacing = 0;
     double min_distance_m = 0.3, max_distance_m = 1.0;  // camera to board centre
     double max_tilt_deg = 60;         // board normal away from the line of sight
     int min_corners = 15;             // views with fewer visible corners are redrawn

@@ -24,6 +24,8 @@ struct TagSeen {
     int id = -1;
     int c = 0, r = 0;
     std::array<cv::Point2f, 4> p;
+    // The corners that refined to an X-junction; only these are returned.
+    std::array<bool, 4> refined{{true, true, true, true}};
 };
 
 // detect_view for an AprilGrid: true with the validated corners ordered by id;
