@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
@@ -283,9 +284,7 @@ void test_pinhole_views(void**)
     const double poses[][3] = {{0, 0, 0.9}, {0.3, 0.5, 1.0}, {-0.2, -0.7, 1.1}, {3.3, 0.4, 0.95}};
     for (const auto& q : poses) {
         const Pose pose = front_pose(b, q[0], q[1], q[2]);
-        const Image im = r.render(pose, ChartRenderOptions());
-        if (getenv("AG_DUMP")) write_png(std::string(getenv("AG_DUMP")) + "/p" + std::to_string(&q - poses) + ".png", im);
-        const cv::Mat img = as_mat(im);
+        const cv::Mat img = as_mat(r.render(pose, ChartRenderOptions()));
         std::vector<Corner> corners;
         std::string reason;
         const bool ok = detect_view(img, b, DetectOptions(), corners, reason);
@@ -300,6 +299,181 @@ void test_pinhole_views(void**)
     assert_below(all.max(), 0.3);
 }
 
+// Views of a session through the 185 deg fisheye (noise-free observations:
+// the exact pixels), rendered with the renderer's blur, vignetting and noise.
+void test_fisheye_views(void**)
+{
+    SynthOptions so;
+    so.lens = "fisheye185";
+    so.views = kSanitizerBuild ? 2 : 6;
+    so.noise_px = 0;
+    so.heldout_views = 0;
+    so.test_points_per_depth = 0;
+    so.seed = 3;
+    so.board_cols = so.board_rows = 12;
+    so.square_m = 0.088;
+    so.tag_spacing = 0.3;
+    const SynthResult s = synthesize(so);
+    const BoardSpec b = parse_board(kKalibr);
+    const TruthModel truth(s.truth.lens);
+    const ChartRenderer r(chart_camera(s.truth.lens), b);
+    Errors all;
+    size_t in_view = 0, found = 0;
+    for (size_t k = 0; k < s.observations.views.size(); ++k) {
+        const Pose& pose = s.truth.poses[k];
+        const cv::Mat img = as_mat(r.render(pose, ChartRenderOptions()));
+        std::vector<Corner> corners;
+        std::string reason;
+        const bool ok = detect_view(img, b, DetectOptions(), corners, reason);
+        const size_t n = s.observations.views[k].corners.size();
+        std::printf("  view %zu: %zu of %zu corners in view%s%s\n", k, corners.size(), n, ok ? "" : ", rejected: ",
+                    reason.c_str());
+        in_view += n;
+        if (!ok) continue;
+        found += corners.size();
+        const Errors e = corner_errors(b, corners, [&](double X, double Y, double* uv) {
+            double P[3];
+            pose.chart_to_camera(X, Y, P);
+            assert_true(truth.project(P, false, uv));
+        }, 0.5);
+        all.e.insert(all.e.end(), e.e.begin(), e.e.end());
+    }
+    std::printf("  fisheye: %zu of %zu corners, per axis median %.3f px, max %.3f px\n", found, in_view, all.median(),
+                all.max());
+    assert_above(double(found), 0.75 * double(in_view));
+    assert_below(all.median(), 0.05);
+    assert_below(all.max(), 0.5);
+}
+
+// The board partly out of the picture: the tags in view label their corners.
+void test_partial_view(void**)
+{
+    const BoardSpec b = parse_board(kKalibr);
+    const Pinhole ph{900, 639.5, 479.5, 1280, 960};
+    const Pose pose = front_pose(b, 0.2, 0.3, 0.9, 0.5, -0.12);
+    const cv::Mat img = as_mat(render_chart_view(ph.camera(), pose, b, ChartRenderOptions()));
+    std::vector<Corner> corners;
+    std::string reason;
+    assert_true(detect_view(img, b, DetectOptions(), corners, reason));
+    int right_half = 0;
+    for (const Corner& c : corners) right_half += c.X > b.corner_x(b.cols - 1) / 2;
+    std::printf("  partial: %zu of 144 corners, %d in the board's right half\n", corners.size(), right_half);
+    assert_in_range(corners.size(), 30, 120);
+    assert_true(right_half < int(corners.size()) / 3);  // the right part is out of view
+    const Errors e = corner_errors(b, corners, [&](double X, double Y, double* uv) { ph.project(pose, X, Y, uv); }, 0.3);
+    assert_below(e.median(), 0.05);
+}
+
+// The board seen from behind (a print on film, a view through a mirror): the
+// picture mirrored. It must not come out as a board.
+void test_mirrored_view(void**)
+{
+    const BoardSpec b = parse_board(kKalibr);
+    const Pinhole ph{900, 639.5, 479.5, 1280, 960};
+    const Pose pose = front_pose(b, 0.1, 0.3, 0.9);
+    const cv::Mat img = as_mat(render_chart_view(ph.camera(), pose, b, ChartRenderOptions()));
+    std::vector<Corner> corners;
+    std::string reason;
+    assert_true(detect_view(img, b, DetectOptions(), corners, reason));
+    cv::Mat mirrored;
+    cv::flip(img, mirrored, 1);
+    assert_false(detect_view(mirrored, b, DetectOptions(), corners, reason));
+    std::printf("  mirrored: %s\n", reason.c_str());
+}
+
+// The tags of a view placed exactly, as TagSeen.
+std::vector<TagSeen> exact_tags(const BoardSpec& b, const Pinhole& ph, const Pose& pose)
+{
+    std::vector<TagSeen> tags;
+    for (int r = 0; r < b.rows / 2; ++r)
+        for (int c = 0; c < b.cols / 2; ++c) {
+            TagSeen t;
+            t.c = c;
+            t.r = r;
+            t.id = b.tag_id(c, r);
+            static const int di[4] = {0, 1, 1, 0}, dj[4] = {0, 0, 1, 1};
+            for (int q = 0; q < 4; ++q) {
+                const int id = (2 * r + dj[q]) * b.cols + 2 * c + di[q];
+                double uv[2];
+                ph.project(pose, b.corner_x(id), b.corner_y(id), uv);
+                t.p[size_t(q)] = cv::Point2f(float(uv[0]), float(uv[1]));
+            }
+            tags.push_back(t);
+        }
+    return tags;
+}
+
+// The validation itself: every tag read right but the whole mirrored (each tag
+// still turning like a front view), one tag folded, one tag given a
+// neighbour's id: each rejected; the exact view passes.
+void test_validation(void**)
+{
+    const BoardSpec b = parse_board(kKalibr);
+    const Pinhole ph{900, 639.5, 479.5, 1280, 960};
+    const Pose pose = front_pose(b, 0.4, 0.5, 0.9);
+    const std::vector<TagSeen> exact = exact_tags(b, ph, pose);
+    std::string reason;
+    assert_true(validate_tags(exact, b, 0.25, reason));
+    std::vector<TagSeen> mirrored = exact;
+    for (TagSeen& t : mirrored) {
+        for (cv::Point2f& p : t.p) p.x = float(ph.w - 1) - p.x;
+        t.p = {t.p[1], t.p[0], t.p[3], t.p[2]};  // clockwise again
+    }
+    assert_false(validate_tags(mirrored, b, 0.25, reason));
+    std::printf("  mirrored tags: %s\n", reason.c_str());
+    assert_non_null(std::strstr(reason.c_str(), "off where its neighbour"));
+    std::vector<TagSeen> folded = exact;
+    std::swap(folded[7].p[1], folded[7].p[3]);
+    assert_false(validate_tags(folded, b, 0.25, reason));
+    assert_non_null(std::strstr(reason.c_str(), "folded or seen mirrored"));
+    std::vector<TagSeen> misread = exact;
+    misread[14].id = misread[15].id;  // read as its right-hand neighbour, placed there
+    misread[14].c = misread[15].c;
+    misread.erase(misread.begin() + 15);
+    assert_false(validate_tags(misread, b, 0.25, reason));
+    std::printf("  misread tag: %s\n", reason.c_str());
+}
+
+// Two copies of the board in one picture: every tag seen twice.
+void test_two_boards(void**)
+{
+    const BoardSpec b = parse_board(kKalibr);
+    const Pinhole ph{900, 319.5, 479.5, 640, 960};
+    const cv::Mat one = as_mat(render_chart_view(ph.camera(), front_pose(b, 0.1, 0.2, 1.3), b, ChartRenderOptions()));
+    std::vector<Corner> corners;
+    std::string reason;
+    assert_true(detect_view(one, b, DetectOptions(), corners, reason));
+    cv::Mat two;
+    cv::hconcat(one, one, two);
+    assert_false(detect_view(two, b, DetectOptions(), corners, reason));
+    std::printf("  two boards: %s\n", reason.c_str());
+    assert_non_null(std::strstr(reason.c_str(), "board found twice"));
+}
+
+// What a user runs: synth renders an AprilGrid session, detect reads it with
+// the spec synth printed, calibrate fits the camera.
+void test_synth_detect_calibrate(void**)
+{
+    const std::string dir = temp_dir("cli");
+    Run r = run_axcam_logged("synth --views 8 --board 6x6 --square 0.088 --render aprilgrid:0.3 --seed 5 -o " + dir);
+    assert_int_equal(r.status, 0);
+    assert_non_null(std::strstr(r.out.c_str(), "(board aprilgrid:6x6:0.088:0.3)"));
+    r = run_axcam_logged("detect " + dir + "/images/*.png --board aprilgrid:6x6:0.088:0.3 -o " + dir + "/det.json");
+    assert_int_equal(r.status, 0);
+    assert_non_null(std::strstr(r.out.c_str(), "8 of 8 images used"));
+    r = run_axcam_logged("calibrate " + dir + "/det.json -o " + dir + "/cam.axc");
+    assert_int_equal(r.status, 0);
+    const size_t at = r.out.find("RMS 0");
+    assert_true(at != std::string::npos);
+    double rms = 0;
+    assert_int_equal(std::sscanf(r.out.c_str() + at, "RMS %lf", &rms), 1);
+    assert_below(rms, 0.1);
+    r = run_axcam_logged("synth --board 6x6 --render aprilgrid:2 -o " + dir + "/x");
+    assert_int_equal(r.status, 2);
+    assert_non_null(std::strstr(r.out.c_str(), "aprilgrid[:SPACING] expects SPACING in (0, 1]"));
+    std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 
 int main()
@@ -309,6 +483,12 @@ int main()
         cmocka_unit_test(test_layout_against_kalibr),
         cmocka_unit_test(test_tags_as_kalibr_prints_them),
         cmocka_unit_test(test_pinhole_views),
+        cmocka_unit_test(test_fisheye_views),
+        cmocka_unit_test(test_partial_view),
+        cmocka_unit_test(test_mirrored_view),
+        cmocka_unit_test(test_validation),
+        cmocka_unit_test(test_two_boards),
+        cmocka_unit_test(test_synth_detect_calibrate),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

@@ -310,6 +310,7 @@ void label_by_place(std::vector<TagSeen>& tags, std::vector<TagSeen>& unread, co
                     slot.id = board.tag_id(slot.c, slot.r);
                     for (size_t u = 0; u < unread.size(); ++u)
                         if (fits_place(tags[k], unread[u], slot, board)) {
+                            slot.by_place = true;
                             tags.push_back(slot);
                             unread.erase(unread.begin() + long(u));
                             grown = true;
@@ -410,6 +411,14 @@ bool detect_aprilgrid(const cv::Mat& grey, const BoardSpec& board, const DetectO
     if (!drop_repeated_tags(tags, reason)) return false;
     label_by_place(tags, unread, board);
     if (!keep_largest_group(tags, reason)) return false;
+    // Tags labelled by their place follow the read ones; one read tag alone
+    // (perhaps a misread one, in a mirrored view) must not label a board.
+    const long read = std::count_if(tags.begin(), tags.end(), [](const TagSeen& t) { return !t.by_place; });
+    if (read < 2 && tags.size() > 1) {
+        reason = "board not found (" + std::to_string(read) + " tag(s) read, " + std::to_string(tags.size() - 1) +
+                 " more by their place: at least 2 must be read)";
+        return false;
+    }
     corners = tag_corners(tags, board);
     if (!validate_tags(tags, board, kTagTolerance, reason)) return false;
     for (const Corner& c : corners)

@@ -26,6 +26,8 @@ struct TagSeen {
     std::array<cv::Point2f, 4> p;
     // The corners that refined to an X-junction; only these are returned.
     std::array<bool, 4> refined{{true, true, true, true}};
+    // Its code could not be read: labelled by its place next to read tags.
+    bool by_place = false;
 };
 
 // detect_view for an AprilGrid: true with the validated corners ordered by id;
