@@ -72,7 +72,10 @@ const char* const detect_help =
     "  Finds the chart's corners (sub-pixel) in each image and writes the observations\n"
     "  that axcam calibrate reads. SPEC: checkerboard:COLSxROWS:SQUARE (whole boards only)\n"
     "  or charuco:COLSxROWS:SQUARE[:MARKER[:DICT]] (partial boards too); COLSxROWS counts\n"
-    "  inner corners, lengths in metres. Each image gets a status; unusable images are\n"
+    "  inner corners, lengths in metres. aprilgrid:COLSxROWS:TAG:SPACING is Kalibr's\n"
+    "  AprilGrid (partial boards too): COLSxROWS AprilTag 36h11 tags of edge TAG, SPACING\n"
+    "  the gap between tags / TAG, as tagCols, tagRows, tagSize, tagSpacing in Kalibr's\n"
+    "  target yaml (e.g. aprilgrid:6x6:0.088:0.3). Each image gets a status; unusable images are\n"
     "  reported and skipped (docs/detection.md), among them images of another size than\n"
     "  most (a session is one camera).\n";
 
