@@ -75,9 +75,9 @@ const char* const detect_help =
     "  inner corners, lengths in metres. aprilgrid:COLSxROWS:TAG:SPACING is Kalibr's\n"
     "  AprilGrid (partial boards too): COLSxROWS AprilTag 36h11 tags of edge TAG, SPACING\n"
     "  the gap between tags / TAG, as tagCols, tagRows, tagSize, tagSpacing in Kalibr's\n"
-    "  target yaml (e.g. aprilgrid:6x6:0.088:0.3). Each image gets a status; unusable images are\n"
-    "  reported and skipped (docs/detection.md), among them images of another size than\n"
-    "  most (a session is one camera).\n";
+    "  target yaml (e.g. aprilgrid:6x6:0.088:0.3). Each image gets a status; unusable\n"
+    "  images are reported and skipped (docs/detection.md), among them images of another\n"
+    "  size than most (a session is one camera).\n";
 
 static json status_json(const std::vector<ImageStatus>& status)
 {

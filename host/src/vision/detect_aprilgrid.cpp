@@ -409,6 +409,10 @@ bool detect_aprilgrid(const cv::Mat& grey, const BoardSpec& board, const DetectO
         return false;
     }
     if (!drop_repeated_tags(tags, reason)) return false;
+    if (tags.empty()) {
+        reason = "board not found (every tag of the board seen more than once)";
+        return false;
+    }
     label_by_place(tags, unread, board);
     if (!keep_largest_group(tags, reason)) return false;
     // Tags labelled by their place follow the read ones; one read tag alone
