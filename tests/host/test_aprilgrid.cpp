@@ -33,7 +33,9 @@ extern "C" {
 #include <cmocka.h>
 }
 #include "support/host_asserts.hpp"
+#include "support/pinhole.hpp"
 #include "support/run_axcam.hpp"
+#include "support/temp_dir.hpp"
 
 using namespace axcam;
 
@@ -41,74 +43,6 @@ namespace {
 
 // Kalibr's common example target: 6x6 tags of 88 mm, spacing 0.3.
 const char* const kKalibr = "aprilgrid:6x6:0.088:0.3";
-
-// A pinhole camera: f px, principal point (cx, cy).
-struct Pinhole {
-    double f, cx, cy;
-    uint32_t w, h;
-    ChartCamera camera() const
-    {
-        ChartCamera c;
-        const Pinhole p = *this;
-        c.ray = [p](const double px[2], double o[3], double d[3]) {
-            o[0] = o[1] = o[2] = 0;
-            const double x = (px[0] - p.cx) / p.f, y = (px[1] - p.cy) / p.f, n = std::sqrt(x * x + y * y + 1);
-            d[0] = x / n;
-            d[1] = y / n;
-            d[2] = 1 / n;
-            return true;
-        };
-        c.width = w;
-        c.height = h;
-        c.cx = cx;
-        c.cy = cy;
-        c.vignetting_radius_px = std::hypot(double(w), double(h)) / 2;
-        return c;
-    }
-    void project(const Pose& pose, double X, double Y, double uv[2]) const
-    {
-        double P[3];
-        for (int i = 0; i < 3; ++i) P[i] = pose.R[3 * i] * X + pose.R[3 * i + 1] * Y + pose.t[i];
-        uv[0] = cx + f * P[0] / P[2];
-        uv[1] = cy + f * P[1] / P[2];
-    }
-};
-
-// The board seen from its front: rotated by `roll` about the line of sight and
-// tilted by `tilt` about its X axis (radians), its centre at `dist` metres in
-// front of the camera, shifted by (sx, sy).
-Pose front_pose(const BoardSpec& b, double roll, double tilt, double dist, double sx = 0, double sy = 0)
-{
-    const double cr = std::cos(roll), sr = std::sin(roll), ct = std::cos(tilt), st = std::sin(tilt);
-    const double Rz[9] = {cr, -sr, 0, sr, cr, 0, 0, 0, 1};
-    const double Rx[9] = {1, 0, 0, 0, ct, -st, 0, st, ct};
-    Pose p;
-    for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j) {
-            double s = 0;
-            for (int k = 0; k < 3; ++k) s += Rx[3 * i + k] * Rz[3 * k + j];
-            p.R[3 * i + j] = s;
-        }
-    const double Xc = b.corner_x(b.corner_count() - 1) / 2, Yc = b.corner_y(b.corner_count() - 1) / 2;
-    const double centre[3] = {sx, sy, dist};
-    for (int i = 0; i < 3; ++i) p.t[i] = centre[i] - (p.R[3 * i] * Xc + p.R[3 * i + 1] * Yc);
-    return p;
-}
-
-cv::Mat as_mat(const Image& img)
-{
-    return cv::Mat(int(img.height), int(img.width), CV_8UC1, const_cast<uint8_t*>(img.pixels.data())).clone();
-}
-
-std::string temp_dir(const char* what)
-{
-    const std::string d =
-        (std::filesystem::temp_directory_path() / ("axcam-aprilgrid-" + std::string(what) + "-" + std::to_string(getpid())))
-            .string();
-    std::filesystem::remove_all(d);
-    std::filesystem::create_directories(d);
-    return d;
-}
 
 // The id of a detected corner, from its chart point (board.hpp's layout).
 int corner_id(const BoardSpec& b, const Corner& c)
@@ -220,7 +154,7 @@ void test_tags_as_kalibr_prints_them(void**)
 {
     const BoardSpec b = parse_board("aprilgrid:3x2:0.05:0.3");
     const Pinhole ph{1000, 639.5, 479.5, 1280, 960};
-    const Pose pose = front_pose(b, 0, 0, 0.3);
+    const Pose pose = frontal_pose(b, 0, 0, 0.3);
     ChartRenderOptions o;
     o.blur_sigma_px = 0;
     o.noise_sigma = 0;
@@ -283,7 +217,7 @@ void test_pinhole_views(void**)
     Errors all;
     const double poses[][3] = {{0, 0, 0.9}, {0.3, 0.5, 1.0}, {-0.2, -0.7, 1.1}, {3.3, 0.4, 0.95}};
     for (const auto& q : poses) {
-        const Pose pose = front_pose(b, q[0], q[1], q[2]);
+        const Pose pose = frontal_pose(b, q[0], q[1], q[2]);
         const cv::Mat img = as_mat(r.render(pose, ChartRenderOptions()));
         std::vector<Corner> corners;
         std::string reason;
@@ -350,7 +284,7 @@ void test_partial_view(void**)
 {
     const BoardSpec b = parse_board(kKalibr);
     const Pinhole ph{900, 639.5, 479.5, 1280, 960};
-    const Pose pose = front_pose(b, 0.2, 0.3, 0.9, 0.5, -0.12);
+    const Pose pose = frontal_pose(b, 0.2, 0.3, 0.9, 0.5, -0.12);
     const cv::Mat img = as_mat(render_chart_view(ph.camera(), pose, b, ChartRenderOptions()));
     std::vector<Corner> corners;
     std::string reason;
@@ -370,7 +304,7 @@ void test_mirrored_view(void**)
 {
     const BoardSpec b = parse_board(kKalibr);
     const Pinhole ph{900, 639.5, 479.5, 1280, 960};
-    const Pose pose = front_pose(b, 0.1, 0.3, 0.9);
+    const Pose pose = frontal_pose(b, 0.1, 0.3, 0.9);
     const cv::Mat img = as_mat(render_chart_view(ph.camera(), pose, b, ChartRenderOptions()));
     std::vector<Corner> corners;
     std::string reason;
@@ -410,7 +344,7 @@ void test_validation(void**)
 {
     const BoardSpec b = parse_board(kKalibr);
     const Pinhole ph{900, 639.5, 479.5, 1280, 960};
-    const Pose pose = front_pose(b, 0.4, 0.5, 0.9);
+    const Pose pose = frontal_pose(b, 0.4, 0.5, 0.9);
     const std::vector<TagSeen> exact = exact_tags(b, ph, pose);
     std::string reason;
     assert_true(validate_tags(exact, b, 0.25, reason));
@@ -439,7 +373,7 @@ void test_two_boards(void**)
 {
     const BoardSpec b = parse_board(kKalibr);
     const Pinhole ph{900, 319.5, 479.5, 640, 960};
-    const cv::Mat one = as_mat(render_chart_view(ph.camera(), front_pose(b, 0.1, 0.2, 1.3), b, ChartRenderOptions()));
+    const cv::Mat one = as_mat(render_chart_view(ph.camera(), frontal_pose(b, 0.1, 0.2, 1.3), b, ChartRenderOptions()));
     std::vector<Corner> corners;
     std::string reason;
     assert_true(detect_view(one, b, DetectOptions(), corners, reason));
@@ -454,7 +388,8 @@ void test_two_boards(void**)
 // the spec synth printed, calibrate fits the camera.
 void test_synth_detect_calibrate(void**)
 {
-    const std::string dir = temp_dir("cli");
+    const TempDir tmp("axcam-aprilgrid");
+    const std::string dir = tmp.path.string();
     Run r = run_axcam_logged("synth --views 8 --board 6x6 --square 0.088 --render aprilgrid:0.3 --seed 5 -o " + dir);
     assert_int_equal(r.status, 0);
     assert_non_null(std::strstr(r.out.c_str(), "(board aprilgrid:6x6:0.088:0.3)"));
@@ -471,7 +406,6 @@ void test_synth_detect_calibrate(void**)
     r = run_axcam_logged("synth --board 6x6 --render aprilgrid:2 -o " + dir + "/x");
     assert_int_equal(r.status, 2);
     assert_non_null(std::strstr(r.out.c_str(), "aprilgrid[:SPACING] expects SPACING in (0, 1]"));
-    std::filesystem::remove_all(dir);
 }
 
 }  // namespace

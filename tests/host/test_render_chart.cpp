@@ -33,70 +33,13 @@ extern "C" {
 #include <cmocka.h>
 }
 #include "support/host_asserts.hpp"
+#include "support/pinhole.hpp"
 
 using namespace axcam;
 
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-
-
-// A pinhole camera: f px, principal point (cx, cy).
-struct Pinhole {
-    double f, cx, cy;
-    uint32_t w, h;
-    ChartCamera camera() const
-    {
-        ChartCamera c;
-        const Pinhole p = *this;
-        c.ray = [p](const double px[2], double o[3], double d[3]) {
-            o[0] = o[1] = o[2] = 0;
-            const double x = (px[0] - p.cx) / p.f, y = (px[1] - p.cy) / p.f, n = std::sqrt(x * x + y * y + 1);
-            d[0] = x / n;
-            d[1] = y / n;
-            d[2] = 1 / n;
-            return true;
-        };
-        c.width = w;
-        c.height = h;
-        c.cx = cx;
-        c.cy = cy;
-        c.vignetting_radius_px = std::hypot(double(w), double(h)) / 2;
-        return c;
-    }
-    void project(const Pose& pose, double X, double Y, double uv[2]) const
-    {
-        double P[3];
-        for (int i = 0; i < 3; ++i) P[i] = pose.R[3 * i] * X + pose.R[3 * i + 1] * Y + pose.t[i];
-        uv[0] = cx + f * P[0] / P[2];
-        uv[1] = cy + f * P[1] / P[2];
-    }
-};
-
-// Rotation about z by roll then about x by tilt (radians); the board centre
-// at `dist` in front of the camera, shifted by (sx, sy) metres.
-Pose frontal_pose(const BoardSpec& b, double roll, double tilt, double dist, double sx = 0, double sy = 0)
-{
-    const double cr = std::cos(roll), sr = std::sin(roll), ct = std::cos(tilt), st = std::sin(tilt);
-    const double Rz[9] = {cr, -sr, 0, sr, cr, 0, 0, 0, 1};
-    const double Rx[9] = {1, 0, 0, 0, ct, -st, 0, st, ct};
-    Pose p;
-    for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j) {
-            double s = 0;
-            for (int k = 0; k < 3; ++k) s += Rx[3 * i + k] * Rz[3 * k + j];
-            p.R[3 * i + j] = s;
-        }
-    const double Xc = (b.cols - 1) * b.square_m / 2, Yc = (b.rows - 1) * b.square_m / 2;
-    const double centre[3] = {sx, sy, dist};
-    for (int i = 0; i < 3; ++i) p.t[i] = centre[i] - (p.R[3 * i] * Xc + p.R[3 * i + 1] * Yc);
-    return p;
-}
-
-cv::Mat as_mat(const Image& img)
-{
-    return cv::Mat(int(img.height), int(img.width), CV_8UC1, const_cast<uint8_t*>(img.pixels.data())).clone();
-}
 
 double bilinear(const cv::Mat& m, double u, double v)
 {
