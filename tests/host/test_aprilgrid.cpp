@@ -384,6 +384,32 @@ void test_two_boards(void**)
     assert_non_null(std::strstr(reason.c_str(), "board found twice"));
 }
 
+// Images with no board: blank, saturated, tiny, noise, a checkerboard, 16-bit:
+// each a reason, no corner, no crash.
+void test_no_board(void**)
+{
+    const BoardSpec b = parse_board(kKalibr);
+    cv::Mat noise(480, 640, CV_8UC1);
+    cv::randu(noise, 0, 256);
+    BoardSpec cb;
+    cb.cols = 9;
+    cb.rows = 6;
+    cb.square_m = 0.03;
+    const Pinhole ph{900, 639.5, 479.5, 1280, 960};
+    const cv::Mat checker = as_mat(render_chart_view(ph.camera(), frontal_pose(cb, 0.1, 0.2, 0.5), cb, ChartRenderOptions()));
+    const cv::Mat images[] = {cv::Mat(480, 640, CV_8UC1, cv::Scalar(0)), cv::Mat(480, 640, CV_8UC1, cv::Scalar(255)),
+                              cv::Mat(5, 7, CV_8UC1, cv::Scalar(128)), noise, checker,
+                              cv::Mat(480, 640, CV_16UC1, cv::Scalar(1000))};
+    for (const cv::Mat& img : images) {
+        std::vector<Corner> corners;
+        std::string reason;
+        assert_false(detect_view(img, b, DetectOptions(), corners, reason));
+        assert_true(corners.empty());
+        assert_false(reason.empty());
+        std::printf("  %dx%d: %s\n", img.cols, img.rows, reason.c_str());
+    }
+}
+
 // What a user runs: synth renders an AprilGrid session, detect reads it with
 // the spec synth printed, calibrate fits the camera.
 void test_synth_detect_calibrate(void**)
@@ -422,6 +448,7 @@ int main()
         cmocka_unit_test(test_mirrored_view),
         cmocka_unit_test(test_validation),
         cmocka_unit_test(test_two_boards),
+        cmocka_unit_test(test_no_board),
         cmocka_unit_test(test_synth_detect_calibrate),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
