@@ -17,7 +17,6 @@ namespace {
 // is at least one pitch (1 + spacing tags) off.
 constexpr double kTagTolerance = 0.25;
 
-
 double cross(const cv::Point2f& a, const cv::Point2f& b) { return double(a.x) * b.y - double(a.y) * b.x; }
 
 double edge_px(const TagSeen& t)
