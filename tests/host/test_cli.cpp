@@ -614,7 +614,7 @@ void test_values_are_read_whole(void**)
         {synth + "--distance 0.3:1x", "--distance expects MIN:MAX in metres, e.g. 0.3:1, got '0.3:1x'"},
         {synth + "--distance nan:1", "got 'nan:1'"},
         {synth + "--dense 4junk", "--dense expects STEP[:SIGMA_MM], STEP >= 1 px and SIGMA_MM >= 0, e.g. 4:0.02, got '4junk'"},
-        {synth + "--render charcuo", "--render: charuco or checkerboard"},
+        {synth + "--render charcuo", "--render: charuco, checkerboard or aprilgrid[:SPACING]"},
         {synth + "--render charuco --patterns 64x64junk", "--patterns expects WxH[:WMxHM[:P]]"},
         {synth + "--render charuco --patterns -5x10", "got '-5x10'"},
         {"centre " + obs + " --plot " + d + "/s.png --surface 9:2x", "--surface expects N:STEP"},
