@@ -73,10 +73,13 @@ const char* const detect_help =
     "  Finds the chart's corners (sub-pixel) in each image and writes the observations\n"
     "  that axcam calibrate reads. SPEC: checkerboard:COLSxROWS:SQUARE (whole boards only)\n"
     "  or charuco:COLSxROWS:SQUARE[:MARKER[:DICT]] (partial boards too); COLSxROWS counts\n"
-    "  inner corners, lengths in metres. Each image gets a status; unusable images are\n"
-    "  reported and skipped (docs/detection.md), among them images of another size than\n"
-    "  most (a session is one camera). -j N (--jobs N): N images searched at once, 1..1024\n"
-    "  (default: all cores); the output is the same for every N.\n";
+    "  inner corners, lengths in metres. aprilgrid:COLSxROWS:TAG:SPACING is Kalibr's\n"
+    "  AprilGrid (partial boards too): COLSxROWS AprilTag 36h11 tags of edge TAG, SPACING\n"
+    "  the gap between tags / TAG, as tagCols, tagRows, tagSize, tagSpacing in Kalibr's\n"
+    "  target yaml (e.g. aprilgrid:6x6:0.088:0.3). Each image gets a status; unusable\n"
+    "  images are reported and skipped (docs/detection.md), among them images of another\n"
+    "  size than most (a session is one camera). -j N (--jobs N): N images searched at\n"
+    "  once, 1..1024 (default: all cores); the output is the same for every N.\n";
 
 static json status_json(const std::vector<ImageStatus>& status)
 {
