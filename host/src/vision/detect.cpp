@@ -14,153 +14,13 @@
 #include <opencv2/imgproc.hpp>
 
 #include "io/image_io.hpp"
+#include "vision/grid.hpp"
+#include "vision/grid_growth.hpp"
+#include "vision/saddle_points.hpp"
 
 namespace axcam {
 
 namespace {
-
-// A (possibly partial) grid of corners: pixel of corner (i, j) or absent.
-struct Grid {
-    int cols = 0, rows = 0;
-    std::vector<cv::Point2f> p;
-    std::vector<char> has;
-    Grid(int c, int r) : cols(c), rows(r), p(size_t(c) * r), has(size_t(c) * r, 0) {}
-    bool in(int i, int j) const { return i >= 0 && j >= 0 && i < cols && j < rows && has[size_t(j) * cols + i]; }
-    const cv::Point2f& at(int i, int j) const { return p[size_t(j) * cols + i]; }
-    int count() const { return int(std::count(has.begin(), has.end(), 1)); }
-};
-
-double cross(const cv::Point2f& a, const cv::Point2f& b) { return double(a.x) * b.y - double(a.y) * b.x; }
-
-// Mean distance from (i, j) to its present 4-neighbours, px (0 if none).
-double local_square(const Grid& g, int i, int j)
-{
-    static const int d[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
-    double sum = 0;
-    int n = 0;
-    for (const auto& k : d)
-        if (g.in(i + k[0], j + k[1])) {
-            sum += cv::norm(g.at(i + k[0], j + k[1]) - g.at(i, j));
-            ++n;
-        }
-    return n ? sum / n : 0;
-}
-
-// Sign of the grid's orientation in the image: cross(X step, Y step) summed
-// over the cells whose three corners are present (> 0: chart seen from the
-// front with board.hpp's frame, image y down), and the number of cells of the
-// minority sign.
-double orientation(const Grid& g, int* minority = nullptr)
-{
-    double sum = 0;
-    int pos = 0, neg = 0;
-    for (int j = 0; j + 1 < g.rows; ++j)
-        for (int i = 0; i + 1 < g.cols; ++i)
-            if (g.in(i, j) && g.in(i + 1, j) && g.in(i, j + 1)) {
-                const double c = cross(g.at(i + 1, j) - g.at(i, j), g.at(i, j + 1) - g.at(i, j));
-                sum += c;
-                (c > 0 ? pos : neg)++;
-            }
-    if (minority) *minority = std::min(pos, neg);
-    return sum;
-}
-
-// Every corner against a local model of its grid neighbours: u and v as
-// quadratics in the grid indices (i, j), least squares over the neighbours in
-// the smallest window (radius 1 to 3) that spans three rows and three
-// columns with at least 8 of them. Fisheye distortion is smooth on that
-// scale (a quadratic follows the bending of the grid lines, which a
-// homography cannot); a wrong or displaced corner is off by a good part of a
-// square. Tolerance: `tolerance` local squares, doubled per axis along which
-// the corner has a neighbour on one side only. Also: every cell turns the same way (no fold or mirrored piece).
-bool validate_grid(const Grid& g, double tolerance, std::string& reason, double* worst_out = nullptr)
-{
-    int minority = 0;
-    const double turn = orientation(g, &minority);
-    if (minority > 0) {
-        reason = "validation: " + std::to_string(minority) + " grid cell(s) folded against the others";
-        return false;
-    }
-    if (!(turn > 0)) {
-        reason = "validation: chart seen mirrored (corners labelled against the chart's handedness)";
-        return false;
-    }
-    double worst = 0;
-    for (int j = 0; j < g.rows; ++j)
-        for (int i = 0; i < g.cols; ++i) {
-            if (!g.in(i, j)) continue;
-            cv::Mat A, bu, bv;
-            bool ok = false;
-            for (int r = 1; r <= 3 && !ok; ++r) {
-                A = cv::Mat(0, 6, CV_64F);
-                bu = cv::Mat(0, 1, CV_64F);
-                bv = cv::Mat(0, 1, CV_64F);
-                std::vector<char> di_seen(7, 0), dj_seen(7, 0);
-                for (int dj = -r; dj <= r; ++dj)
-                    for (int di = -r; di <= r; ++di)
-                        if ((di || dj) && g.in(i + di, j + dj)) {
-                            const double row[6] = {1.0, double(di), double(dj), double(di * di), double(di * dj),
-                                                   double(dj * dj)};
-                            A.push_back(cv::Mat(1, 6, CV_64F, const_cast<double*>(row)).clone());
-                            bu.push_back(double(g.at(i + di, j + dj).x));
-                            bv.push_back(double(g.at(i + di, j + dj).y));
-                            di_seen[size_t(di + 3)] = dj_seen[size_t(dj + 3)] = 1;
-                        }
-                const int ni = int(std::count(di_seen.begin(), di_seen.end(), 1));
-                const int nj = int(std::count(dj_seen.begin(), dj_seen.end(), 1));
-                if (A.rows < 8 || ni < 3 || nj < 3) continue;
-                cv::Mat w;
-                cv::SVD::compute(A, w);
-                ok = w.at<double>(5) > 1e-6 * w.at<double>(0);
-            }
-            if (!ok) continue;  // too few neighbours around it to judge (sparse partial board)
-            cv::Mat xu, xv;
-            cv::solve(A, bu, xu, cv::DECOMP_SVD);
-            cv::solve(A, bv, xv, cv::DECOMP_SVD);
-            const cv::Point2f pred(float(xu.at<double>(0)), float(xv.at<double>(0)));
-            const double err = cv::norm(pred - g.at(i, j));
-            const double square = local_square(g, i, j);
-            const double rel = square > 0 ? err / square : 1e9;
-            // Extrapolated along an axis (no neighbour on one side): the
-            // quadratic is less certain, twice the tolerance per such axis.
-            const int open = int(!(g.in(i - 1, j) && g.in(i + 1, j))) + int(!(g.in(i, j - 1) && g.in(i, j + 1)));
-            const double limit = tolerance * (1 << open);
-            worst = std::max(worst, rel / (1 << open));
-            if (!(rel <= limit)) {
-                char buf[200];
-                std::snprintf(buf, sizeof buf,
-                              "validation: corner (%d, %d) is %.2f px (%.2f squares) off its neighbours' grid",
-                              i, j, err, rel);
-                reason = buf;
-                return false;
-            }
-        }
-    if (worst_out) *worst_out = worst;
-    return true;
-}
-
-Grid transform(const Grid& g, int rot, bool mirror)
-{
-    // rot: quarter turns of the labelling; mirror: j -> rows - 1 - j first.
-    Grid m(g.cols, g.rows);
-    for (int j = 0; j < g.rows; ++j)
-        for (int i = 0; i < g.cols; ++i) {
-            const int jj = mirror ? g.rows - 1 - j : j;
-            m.p[size_t(j) * g.cols + i] = g.at(i, jj);
-            m.has[size_t(j) * g.cols + i] = g.has[size_t(jj) * g.cols + i];
-        }
-    Grid out(rot % 2 ? g.rows : g.cols, rot % 2 ? g.cols : g.rows);
-    for (int j = 0; j < out.rows; ++j)
-        for (int i = 0; i < out.cols; ++i) {
-            int si = i, sj = j;
-            if (rot == 1) { si = j; sj = m.rows - 1 - i; }
-            else if (rot == 2) { si = m.cols - 1 - i; sj = m.rows - 1 - j; }
-            else if (rot == 3) { si = m.cols - 1 - j; sj = i; }
-            out.p[size_t(j) * out.cols + i] = m.at(si, sj);
-            out.has[size_t(j) * out.cols + i] = m.has[size_t(sj) * m.cols + si];
-        }
-    return out;
-}
 
 // Mean grey in a small box at p.
 double sample(const cv::Mat& grey, cv::Point2f p, int half)
@@ -282,33 +142,93 @@ void refine(const cv::Mat& grey, Grid& grid, int window, const std::vector<std::
         }
 }
 
-bool detect_checkerboard(const cv::Mat& grey, const BoardSpec& board, const DetectOptions& o, Grid& grid,
-                         std::string& reason)
+std::string size_text(const BoardSpec& board) { return std::to_string(board.cols) + "x" + std::to_string(board.rows); }
+
+std::string not_found(const BoardSpec& board, const std::string& detail = "")
+{
+    return "board not found (a plain checkerboard must be seen whole, " + size_text(board) + " inner corners" +
+           detail + ")";
+}
+
+std::string found_twice(const BoardSpec& board)
+{
+    return "board found twice (a second " + size_text(board) + " board, or a larger board than the spec)";
+}
+
+// OpenCV's path: findChessboardCornersSB, and the same search again with the
+// found board masked out for a second board.
+bool find_opencv(const cv::Mat& grey, const BoardSpec& board, const DetectOptions& o, Grid& g, std::string& reason)
 {
     std::vector<cv::Point2f> pts;
     if (!find_sb(grey, board, pts)) {
-        reason = "board not found (a plain checkerboard must be seen whole, " + std::to_string(board.cols) + "x" +
-                 std::to_string(board.rows) + " inner corners)";
+        reason = not_found(board);
         return false;
     }
-    Grid g(board.cols, board.rows);
-    for (int k = 0; k < board.corner_count(); ++k) {
-        g.p[size_t(k)] = pts[size_t(k)];
-        g.has[size_t(k)] = 1;
-    }
-    grid = normalise_orientation(g, grey);
-    if (o.refine_checkerboard) refine(grey, grid, o.subpix_window, {}, board);
+    for (int k = 0; k < board.corner_count(); ++k) g.set(k % board.cols, k / board.cols, pts[size_t(k)]);
     if (o.reject_second_board) {
         cv::Mat masked = grey.clone();
-        std::vector<std::vector<cv::Point>> polys{board_outline(grid)};
+        std::vector<std::vector<cv::Point>> polys{board_outline(g)};
         cv::fillPoly(masked, polys, cv::Scalar(cv::mean(grey)[0]));
         std::vector<cv::Point2f> again;
         if (cv::findChessboardCornersSB(masked, cv::Size(board.cols, board.rows), again, cv::CALIB_CB_NORMALIZE_IMAGE)) {
-            reason = "board found twice (a second " + std::to_string(board.cols) + "x" + std::to_string(board.rows) +
-                     " board, or a larger board than the spec)";
+            reason = found_twice(board);
             return false;
         }
     }
+    return true;
+}
+
+// Axcam's path (docs/detection.md): saddle candidates, grids grown by local
+// topology; exactly one complete grid of the spec's size (either way round),
+// none larger than the spec.
+bool find_axcam(const cv::Mat& grey, const BoardSpec& board, const DetectOptions& o, Grid& g, std::string& reason)
+{
+    cv::Mat smoothed;
+    const std::vector<SaddlePoint> pts = find_saddle_points(grey, SaddleOptions{}, &smoothed);
+    const std::vector<GrownGrid> grids = grow_grids(pts, smoothed);
+    const GrownGrid* found = nullptr;
+    int exact = 0;
+    for (const GrownGrid& gg : grids) {
+        const bool upright = gg.cols == board.cols && gg.rows == board.rows;
+        const bool turned = gg.cols == board.rows && gg.rows == board.cols;
+        const bool fits = (gg.cols <= board.cols && gg.rows <= board.rows) ||
+                          (gg.cols <= board.rows && gg.rows <= board.cols);
+        if (!fits) {
+            reason = found_twice(board);
+            return false;
+        }
+        if ((upright || turned) && gg.complete()) {
+            if (!found) found = &gg;
+            ++exact;
+        }
+    }
+    if (exact > 1 && o.reject_second_board) {
+        reason = found_twice(board);
+        return false;
+    }
+    if (!found) {
+        reason = grids.empty() ? not_found(board)
+                               : not_found(board, "; the largest grid seen is " + std::to_string(grids[0].cols) + "x" +
+                                                      std::to_string(grids[0].rows) + " with " +
+                                                      std::to_string(grids[0].count()) + " corners");
+        return false;
+    }
+    const bool turned = found->cols != board.cols;
+    for (int j = 0; j < board.rows; ++j)
+        for (int i = 0; i < board.cols; ++i)
+            g.set(i, j, found->p[turned ? size_t(i) * found->cols + j : size_t(j) * found->cols + i]);
+    return true;
+}
+
+bool detect_checkerboard(const cv::Mat& grey, const BoardSpec& board, const DetectOptions& o, Grid& grid,
+                         std::string& reason)
+{
+    Grid g(board.cols, board.rows);
+    const bool ok = o.detector == Detector::opencv ? find_opencv(grey, board, o, g, reason)
+                                                   : find_axcam(grey, board, o, g, reason);
+    if (!ok) return false;
+    grid = normalise_orientation(g, grey);
+    if (o.refine_checkerboard) refine(grey, grid, o.subpix_window, {}, board);
     return true;
 }
 
@@ -407,6 +327,15 @@ bool detect_charuco(const cv::Mat& grey, const BoardSpec& board, const DetectOpt
 }
 
 }  // namespace
+
+Detector parse_detector(const std::string& name)
+{
+    if (name == "axcam") return Detector::axcam;
+    if (name == "opencv") return Detector::opencv;
+    throw std::invalid_argument("unknown detector '" + name + "' (axcam or opencv)");
+}
+
+const char* to_string(Detector d) { return d == Detector::opencv ? "opencv" : "axcam"; }
 
 bool detect_view(const cv::Mat& grey_in, const BoardSpec& board, const DetectOptions& o, std::vector<Corner>& corners,
                  std::string& reason)

@@ -1,5 +1,6 @@
 // detect.hpp — chart corners in camera images: plain checkerboards with
-// OpenCV's sector-based detector, ChArUco boards from their markers, every
+// Axcam's own detector (saddle points, grids grown by local topology) or
+// OpenCV's sector-based one, ChArUco boards from their markers, every
 // detection checked before it is used. Corners are labelled as board.hpp
 // documents (id j * cols + i at (i * square, j * square)); pixels have (0, 0)
 // at the centre of the top-left pixel. Method and thresholds: docs/detection.md.
@@ -15,7 +16,16 @@
 
 namespace axcam {
 
+// Plain checkerboards: Axcam's detector (saddle_points.hpp, grid_growth.hpp)
+// or OpenCV's findChessboardCornersSB.
+enum class Detector { axcam, opencv };
+
+// "axcam" or "opencv"; throws std::invalid_argument naming the value otherwise.
+Detector parse_detector(const std::string& name);
+const char* to_string(Detector d);
+
 struct DetectOptions {
+    Detector detector = Detector::axcam;
     // cornerSubPix half-window, px; per corner it is also
     // kept below 0.4 of the local square so the window never spans a neighbour.
     int subpix_window = 5;
@@ -29,8 +39,9 @@ struct DetectOptions {
     // Plain checkerboards: refine findChessboardCornersSB's corners with
     // cornerSubPix too (ChArUco corners always are).
     bool refine_checkerboard = true;
-    // Plain checkerboards: search again with the found board masked out and
-    // reject the image if a second board shows up (costs a second search).
+    // Plain checkerboards: reject the image if a second board of the spec
+    // shows up (Axcam's detector: among its grids, free; OpenCV's: a second
+    // search with the found board masked out).
     bool reject_second_board = true;
     int verbosity = 0;  // 1: one line per image on stderr
 };
