@@ -60,7 +60,8 @@ const char* const calibrate_help =
     "  --sensor      homography (default; Tezaur eq. 5) or affine\n"
     "  --outliers PX drop corners with a residual above PX pixels and solve again\n"
     "  --images DIR --board SPEC  detect the chart in DIR's images first (as axcam detect);\n"
-    "                the observations go to DIR/observations.json unless --observations FILE\n"
+    "                the observations go to DIR/observations.json unless --observations FILE;\n"
+    "                --detector axcam|opencv as for axcam detect\n"
     "  --report-dir DIR  also write the report (as axcam report: pictures, report.json)\n"
     "  --compare [--folds N]  fit Scaramuzza's, central 6, non-central 4+2 and 6+2 rows and\n"
     "                cross-validate them (leave views out, N = 5 folds); -o then writes the row\n"
@@ -69,12 +70,15 @@ const char* const calibrate_help =
 
 const char* const detect_help =
     "usage: axcam detect IMAGES... --board SPEC -o OBS.json [--status STATUS.json]\n"
+    "         [--detector axcam|opencv]\n"
     "  Finds the chart's corners (sub-pixel) in each image and writes the observations\n"
     "  that axcam calibrate reads. SPEC: checkerboard:COLSxROWS:SQUARE (whole boards only)\n"
     "  or charuco:COLSxROWS:SQUARE[:MARKER[:DICT]] (partial boards too); COLSxROWS counts\n"
     "  inner corners, lengths in metres. Each image gets a status; unusable images are\n"
     "  reported and skipped (docs/detection.md), among them images of another size than\n"
-    "  most (a session is one camera).\n";
+    "  most (a session is one camera).\n"
+    "  --detector    plain checkerboards: axcam (default; saddle points and a grid grown along\n"
+    "                the lines, made for strong distortion) or opencv (findChessboardCornersSB)\n";
 
 static json status_json(const std::vector<ImageStatus>& status)
 {
@@ -89,10 +93,9 @@ static json status_json(const std::vector<ImageStatus>& status)
 // with "-> OBS.json" once the file is written.
 static Observations detect_and_write(const std::vector<std::string>& images, const std::string& board_spec,
                                      const std::string& obs_path, const std::string& status_path,
-                                     OutputSet& outputs, std::string* summary)
+                                     OutputSet& outputs, std::string* summary, const DetectOptions& o)
 {
     const BoardSpec board = parse_board(board_spec);
-    DetectOptions o;
     const Detection d = detect_images(images, board, o);
     size_t used = 0;
     for (const auto& s : d.status) {
@@ -109,15 +112,28 @@ static Observations detect_and_write(const std::vector<std::string>& images, con
     return d.observations;
 }
 
+// --detector: checked before any image is read (a usage error, exit 2).
+static DetectOptions detect_options(const Args& a)
+{
+    DetectOptions o;
+    try {
+        o.detector = parse_detector(a.get("detector", "axcam"));
+    } catch (const std::invalid_argument& e) {
+        throw std::invalid_argument(std::string("--detector: ") + e.what());
+    }
+    return o;
+}
+
 int cmd_detect(const Args& a)
 {
     if (a.positional.empty()) throw std::invalid_argument("detect: give the images");
     if (!a.has("board")) throw std::invalid_argument("detect: --board SPEC is required");
     if (!a.has("output")) throw std::invalid_argument("detect: -o OBS.json is required");
     refuse_same_outputs(a, {"output", "status"});
+    const DetectOptions o = detect_options(a);
     OutputSet outputs;
     std::string summary;
-    detect_and_write(a.positional, a.get("board"), a.get("output"), a.get("status", ""), outputs, &summary);
+    detect_and_write(a.positional, a.get("board"), a.get("output"), a.get("status", ""), outputs, &summary, o);
     outputs.commit();
     std::printf("%s -> %s\n", summary.c_str(), a.get("output").c_str());
     return 0;
@@ -251,10 +267,11 @@ static Observations observations_for(const Args& a, OutputSet& outputs)
     }
     if (!a.positional.empty()) throw std::invalid_argument("calibrate: give OBS.json or --images, not both");
     if (!a.has("board")) throw std::invalid_argument("calibrate: --images needs --board SPEC");
+    const DetectOptions o = detect_options(a);
     const std::string dir = a.get("images");
     const std::string obs_path = a.get("observations", (std::filesystem::path(dir) / "observations.json").string());
     std::string summary;
-    Observations obs = detect_and_write(images_in(dir), a.get("board"), obs_path, "", outputs, &summary);
+    Observations obs = detect_and_write(images_in(dir), a.get("board"), obs_path, "", outputs, &summary, o);
     std::printf("%s (%s is written with the calibration)\n", summary.c_str(), obs_path.c_str());
     return obs;
 }
@@ -381,9 +398,9 @@ int cmd_calibrate(const Args& a)
     return 0;
 }
 
-const Command detect_command = {"detect", detect_help, cmd_detect, {}, {"board", "output", "status"}};
+const Command detect_command = {"detect", detect_help, cmd_detect, {}, {"board", "detector", "output", "status"}};
 const Command calibrate_command = {"calibrate", calibrate_help, cmd_calibrate, {"compare", "force", "linear-only", "rig"},
-                                   {"board", "centre", "cost", "dist-order", "folds", "images", "loss", "method",
+                                   {"board", "centre", "cost", "detector", "dist-order", "folds", "images", "loss", "method",
                                     "model", "observations", "outliers", "output", "reference", "report",
                                     "report-dir", "rig-frame", "sensor", "shift-order"}};
 const Command report_command = {"report", report_help, cmd_report, {}, {"output"}};
