@@ -10,32 +10,48 @@ namespace {
 
 double cross(const cv::Point2f& a, const cv::Point2f& b) { return double(a.x) * b.y - double(a.y) * b.x; }
 
-// The corner at (i, j) predicted from its neighbours along the grid line
-// (di, dj) alone: Lagrange interpolation at offset 0 from the present
-// neighbours at -2..2 (exact for a cubic with two on each side, a quadratic
-// with three, a line with two), else extrapolated from three on one side
-// (quadratic). Fisheye distortion bends a grid line smoothly; this follows
-// it while a displaced corner stands out by its full displacement. False if
-// the line holds too few neighbours; *open: extrapolated.
-bool predict_on_line(const Grid& g, int i, int j, int di, int dj, cv::Point2f& pred, bool& open)
+// Predictions of the corner c = (i, j) from its neighbours along the grid
+// line of step a = (ai, aj), the other step being b = (aj, ai); none uses c
+// itself, so a displaced corner is off in every one by its displacement,
+// while fisheye distortion, which bends the lines and changes the square size
+// smoothly, is followed by at least one:
+//  - neighbours on both sides of c on the line: the midpoint, corrected by
+//    the line's bending (second difference) taken from the parallel lines
+//    across (their mean, or extrapolated linearly from one side); and
+//    Lagrange interpolation along the line alone (exact for a cubic with two
+//    neighbours on each side, a quadratic with three);
+//  - the line ends at c (board edge): its last step, taken from the same
+//    steps of the parallel lines (their mean, or extrapolated linearly); and
+//    quadratic extrapolation along the line.
+std::vector<cv::Point2f> predict_on_line(const Grid& g, int i, int j, int ai, int aj)
 {
-    auto has = [&](int k) { return g.in(i + k * di, j + k * dj); };
-    auto at = [&](int k) { return g.at(i + k * di, j + k * dj); };
-    open = false;
-    if (has(-1) && has(1)) {
-        if (has(-2) && has(2)) pred = (4.0f * (at(-1) + at(1)) - at(-2) - at(2)) * (1.0f / 6);
-        else if (has(2)) pred = at(-1) * (1.0f / 3) + at(1) - at(2) * (1.0f / 3);
-        else if (has(-2)) pred = at(1) * (1.0f / 3) + at(-1) - at(-2) * (1.0f / 3);
-        else pred = (at(-1) + at(1)) * 0.5f;
-        return true;
+    const int bi = aj, bj = ai;
+    auto has = [&](int ka, int kb) { return g.in(i + ka * ai + kb * bi, j + ka * aj + kb * bj); };
+    auto at = [&](int ka, int kb) { return g.at(i + ka * ai + kb * bi, j + ka * aj + kb * bj); };
+    // f(kb) of the parallel lines, at c's line: mean, else linear from one side
+    auto across = [&](auto ok, auto f, std::vector<cv::Point2f>& out, auto use) {
+        if (ok(-1) && ok(1)) out.push_back(use((f(-1) + f(1)) * 0.5f));
+        for (int t = -1; t <= 1; t += 2)
+            if (ok(t)) out.push_back(use(ok(2 * t) ? 2.0f * f(t) - f(2 * t) : f(t)));
+    };
+    std::vector<cv::Point2f> out;
+    if (has(-1, 0) && has(1, 0)) {
+        auto line = [&](int kb) { return has(-1, kb) && has(0, kb) && has(1, kb); };
+        auto bend = [&](int kb) { return at(-1, kb) - 2.0f * at(0, kb) + at(1, kb); };
+        across(line, bend, out, [&](cv::Point2f D) { return (at(-1, 0) + at(1, 0) - D) * 0.5f; });
+        if (has(-2, 0) && has(2, 0)) out.push_back((4.0f * (at(-1, 0) + at(1, 0)) - at(-2, 0) - at(2, 0)) * (1.0f / 6));
+        if (has(2, 0)) out.push_back(at(-1, 0) * (1.0f / 3) + at(1, 0) - at(2, 0) * (1.0f / 3));
+        if (has(-2, 0)) out.push_back(at(1, 0) * (1.0f / 3) + at(-1, 0) - at(-2, 0) * (1.0f / 3));
+        if (out.empty()) out.push_back((at(-1, 0) + at(1, 0)) * 0.5f);
+        return out;
     }
-    open = true;
-    for (int s = -1; s <= 1; s += 2)
-        if (has(s) && has(2 * s) && has(3 * s)) {
-            pred = 3.0f * (at(s) - at(2 * s)) + at(3 * s);
-            return true;
-        }
-    return false;
+    const int s = has(-1, 0) ? 1 : has(1, 0) ? -1 : 0;  // the line runs from c towards -s a
+    if (!s) return out;
+    auto line = [&](int kb) { return has(0, kb) && has(-s, kb); };
+    auto step = [&](int kb) { return at(0, kb) - at(-s, kb); };
+    across(line, step, out, [&](cv::Point2f d) { return at(-s, 0) + d; });
+    if (has(-2 * s, 0) && has(-3 * s, 0)) out.push_back(3.0f * (at(-s, 0) - at(-2 * s, 0)) + at(-3 * s, 0));
+    return out;
 }
 
 }  // namespace
@@ -107,13 +123,16 @@ bool validate_grid(const Grid& g, double tolerance, std::string& reason, double*
         for (int i = 0; i < g.cols; ++i) {
             if (!g.in(i, j)) continue;
             const double square = local_square(g, i, j);
+            // on the board's edge (a line ends at the corner) the prediction
+            // leans on one side: twice the tolerance per such axis
+            const int ends = int(!(g.in(i - 1, j) && g.in(i + 1, j))) + int(!(g.in(i, j - 1) && g.in(i, j + 1)));
             for (int axis = 0; axis < 2; ++axis) {
-                cv::Point2f pred;
-                bool open = false;
-                if (!predict_on_line(g, i, j, axis == 0, axis == 1, pred, open)) continue;  // too few to judge
-                const double err = cv::norm(pred - g.at(i, j));
+                const std::vector<cv::Point2f> preds = predict_on_line(g, i, j, axis == 0, axis == 1);
+                if (preds.empty()) continue;  // too few neighbours to judge (sparse partial board)
+                double err = 1e30;
+                for (const cv::Point2f& q : preds) err = std::min(err, cv::norm(q - g.at(i, j)));
                 const double rel = square > 0 ? err / square : 1e9;
-                const double scale = open ? 2.0 : 1.0;
+                const double scale = double(1 << ends);
                 worst = std::max(worst, rel / scale);
                 if (!(rel <= tolerance * scale)) {
                     char buf[200];
