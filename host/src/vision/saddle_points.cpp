@@ -31,19 +31,29 @@ Level make_level(const cv::Mat& img, int k, double sigma)
     return l;
 }
 
-// Local maxima of the saddle response ixy^2 - ixx iyy above `threshold`.
+// Local maxima (5 x 5) of the saddle response ixy^2 - ixx iyy above
+// `threshold`, row by row (no response image: huge inputs stay affordable).
 std::vector<cv::Point> response_peaks(const Level& l, double threshold)
 {
-    cv::Mat r = l.ixy.mul(l.ixy) - l.ixx.mul(l.iyy);
-    cv::Mat d;
-    cv::dilate(r, d, cv::Mat::ones(5, 5, CV_8U));
+    auto response = [&](int x, int y) {
+        const float a = l.ixx.at<float>(y, x), b = l.ixy.at<float>(y, x), c = l.iyy.at<float>(y, x);
+        return b * b - a * c;
+    };
     std::vector<cv::Point> peaks;
     const int m = int(kRingRadius) + 2;
-    for (int y = m; y < r.rows - m; ++y) {
-        const float* rr = r.ptr<float>(y);
-        const float* dd = d.ptr<float>(y);
-        for (int x = m; x < r.cols - m; ++x)
-            if (rr[x] > threshold && rr[x] >= dd[x]) peaks.push_back({x, y});
+    for (int y = m; y < l.g.rows - m; ++y) {
+        const float* a = l.ixx.ptr<float>(y);
+        const float* b = l.ixy.ptr<float>(y);
+        const float* c = l.iyy.ptr<float>(y);
+        for (int x = m; x < l.g.cols - m; ++x) {
+            const float r = b[x] * b[x] - a[x] * c[x];
+            if (!(r > threshold)) continue;
+            bool peak = true;
+            for (int dy = -2; dy <= 2 && peak; ++dy)
+                for (int dx = -2; dx <= 2 && peak; ++dx)
+                    if ((dx || dy) && response(x + dx, y + dy) > r) peak = false;
+            if (peak) peaks.push_back({x, y});
+        }
     }
     return peaks;
 }
@@ -164,16 +174,20 @@ std::vector<SaddlePoint> find_saddle_points(const cv::Mat& grey, const SaddleOpt
 {
     std::vector<SaddlePoint> out;
     if (grey.empty() || grey.type() != CV_8UC1) return out;
-    cv::Mat img;
-    grey.convertTo(img, CV_32F);
+    cv::Mat level8 = grey;  // the pyramid in 8 bits, one float level at a time
     // An ideal X-corner of contrast C blurred to sigma s has ixy = C / (pi s^2)
     // at its centre; a quarter of that squared (the image's own blur ~1 px).
     const double s2 = o.sigma * o.sigma + 1.0;
     const double threshold = 0.25 * std::pow(o.min_contrast / (CV_PI * s2), 2);
     Level fine;
     Buckets kept(8.0);
-    for (int k = 0; k < o.levels && std::min(img.cols, img.rows) >= 64; ++k) {
-        const Level l = make_level(img, k, o.sigma);
+    for (int k = 0; k < o.levels && std::min(level8.cols, level8.rows) >= 64; ++k) {
+        Level l;
+        {
+            cv::Mat img;
+            level8.convertTo(img, CV_32F);
+            l = make_level(img, k, o.sigma);
+        }
         if (k == 0) fine = l;
         const float scale = float(1 << k);
         std::vector<SaddlePoint> level_points;
@@ -198,8 +212,8 @@ std::vector<SaddlePoint> find_saddle_points(const cv::Mat& grey, const SaddleOpt
         }
         if (k + 1 < o.levels) {
             cv::Mat half;
-            cv::resize(img, half, cv::Size(img.cols / 2, img.rows / 2), 0, 0, cv::INTER_AREA);
-            img = half;
+            cv::resize(level8, half, cv::Size(level8.cols / 2, level8.rows / 2), 0, 0, cv::INTER_AREA);
+            level8 = half;
         }
     }
     if (smoothed) *smoothed = fine.g;
