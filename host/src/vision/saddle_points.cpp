@@ -11,8 +11,9 @@ namespace axcam {
 
 namespace {
 
-constexpr int kRing = 24;         // samples on the ring
-constexpr double kRingRadius = 4;  // px of the level
+constexpr int kRing = 24;          // samples on the ring
+constexpr double kRingRadius = 4;   // px of the level
+constexpr double kSmallRing = 2.5;  // finest level, second try: small squares
 
 // One pyramid level: the blurred image and its second derivatives.
 struct Level {
@@ -40,7 +41,7 @@ std::vector<cv::Point> response_peaks(const Level& l, double threshold)
         return b * b - a * c;
     };
     std::vector<cv::Point> peaks;
-    const int m = int(kRingRadius) + 2;
+    const int m = 3;  // the 5 x 5 maximum and the Newton step stay inside
     for (int y = m; y < l.g.rows - m; ++y) {
         const float* a = l.ixx.ptr<float>(y);
         const float* b = l.ixy.ptr<float>(y);
@@ -95,14 +96,16 @@ double line_mean(double a, double b)
     return angle_mod_pi(0.5 * std::atan2(y, x));
 }
 
-// The ring test at p (level pixels); fills the edge directions, contrast and score.
-bool ring_test(const cv::Mat& g, cv::Point2f p, const SaddleOptions& o, SaddlePoint& s)
+// The ring test at p (level pixels), radius `radius`, inside the image; fills
+// the edge directions, contrast and score.
+bool ring_test(const cv::Mat& g, cv::Point2f p, double radius, const SaddleOptions& o, SaddlePoint& s)
 {
+    if (p.x < radius || p.y < radius || p.x > g.cols - 1 - radius || p.y > g.rows - 1 - radius) return false;
     float v[kRing];
     float lo = 1e30f, hi = -1e30f, mean = 0;
     for (int k = 0; k < kRing; ++k) {
         const double t = 2 * CV_PI * k / kRing;
-        v[k] = sample_bilinear(g, p + cv::Point2f(float(kRingRadius * std::cos(t)), float(kRingRadius * std::sin(t))));
+        v[k] = sample_bilinear(g, p + cv::Point2f(float(radius * std::cos(t)), float(radius * std::sin(t))));
         lo = std::min(lo, v[k]);
         hi = std::max(hi, v[k]);
         mean += v[k];
@@ -195,7 +198,7 @@ std::vector<SaddlePoint> find_saddle_points(const cv::Mat& grey, const SaddleOpt
             cv::Point2f p(float(q.x), float(q.y));
             if (!newton_saddle(l, p)) continue;
             SaddlePoint s;
-            if (!ring_test(l.g, p, o, s)) continue;
+            if (!ring_test(l.g, p, kRingRadius, o, s) && !(k == 0 && ring_test(l.g, p, kSmallRing, o, s))) continue;
             s.p = (p + cv::Point2f(0.5f, 0.5f)) * scale - cv::Point2f(0.5f, 0.5f);
             s.level = k;
             // the same corner at a coarser level: keep the finer one; a
