@@ -232,6 +232,12 @@ void test_bad_images(void**)
     draw_board(tiny, b, 4, 10, 2);
     cv::Mat huge(3000, 4000, CV_8U, cv::Scalar(120));
     draw_board(huge, b, 150, 1200, 1000);
+    // a repeated pattern filling a large image (tiles, a fence): one huge
+    // grid, larger than the spec; its growth must stay cheap (cell index)
+    cv::Mat tiles(2048, 2448, CV_8U);
+    for (int y = 0; y < tiles.rows; ++y)
+        for (int x = 0; x < tiles.cols; ++x) tiles.at<uint8_t>(y, x) = (x / 7 + y / 7) % 2 ? 220 : 30;
+    cv::GaussianBlur(tiles, tiles, cv::Size(0, 0), 0.8);
     cv::Mat colour(480, 640, CV_8UC3, cv::Scalar(128, 128, 128));
     cv::Mat deep(480, 640, CV_16U, cv::Scalar(30000));
     const Case cases[] = {
@@ -241,6 +247,7 @@ void test_bad_images(void**)
         {"noise", noise, "board not found"},
         {"tiny 60x40", tiny, "board not found"},
         {"huge 4000x3000", huge, "found"},
+        {"tiled 2448x2048", tiles, "board found twice"},
         {"colour", colour, "not an 8-bit grey image"},
         {"16-bit", deep, "not an 8-bit grey image"},
     };

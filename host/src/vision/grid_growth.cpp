@@ -40,6 +40,45 @@ double quadrants(const cv::Mat& g, cv::Point2f p, cv::Point2f e1, cv::Point2f e2
     return sample_bilinear(g, p + a) + sample_bilinear(g, p - a) - sample_bilinear(g, p + b) - sample_bilinear(g, p - b);
 }
 
+// Candidates by 16 px cells, for the neighbour searches (a board of
+// thousands of corners, or a tiled background, must not cost N^2).
+class CellIndex {
+public:
+    explicit CellIndex(const std::vector<SaddlePoint>& pts) : pts_(pts)
+    {
+        for (const SaddlePoint& p : pts) {
+            x1_ = std::max(x1_, cell(p.p.x));
+            y1_ = std::max(y1_, cell(p.p.y));
+        }
+        cells_.resize(size_t(x1_ + 1) * size_t(y1_ + 1));
+        for (size_t k = 0; k < pts.size(); ++k) cells_[index(cell(pts[k].p.x), cell(pts[k].p.y))].push_back(int(k));
+    }
+    static constexpr float kCell = 16;
+    static int cell(float v) { return std::max(0, int(v / kCell)); }
+    // Calls f(k) for every candidate in the cells of ring r (Chebyshev distance
+    // r) around p's cell; false once the ring lies wholly outside.
+    template <class F>
+    bool ring(cv::Point2f p, int r, F f) const
+    {
+        const int cx = cell(p.x), cy = cell(p.y);
+        if (cx - r < 0 && cy - r < 0 && cx + r > x1_ && cy + r > y1_) return false;
+        auto visit = [&](int x, int y) {
+            if (x >= 0 && y >= 0 && x <= x1_ && y <= y1_)
+                for (int k : cells_[index(x, y)]) f(k);
+        };
+        if (r == 0) visit(cx, cy);
+        for (int x = cx - r; r > 0 && x <= cx + r; ++x) visit(x, cy - r), visit(x, cy + r);
+        for (int y = cy - r + 1; r > 0 && y <= cy + r - 1; ++y) visit(cx - r, y), visit(cx + r, y);
+        return true;
+    }
+
+private:
+    const std::vector<SaddlePoint>& pts_;
+    int x1_ = 0, y1_ = 0;
+    std::vector<std::vector<int>> cells_;
+    size_t index(int x, int y) const { return size_t(y) * size_t(x1_ + 1) + size_t(x); }
+};
+
 struct Node {
     int point = -1;
     cv::Point2f p, eu, ev;  // position and its grid frame (+i, +j directions)
@@ -48,7 +87,7 @@ struct Node {
 class Grower {
 public:
     Grower(const std::vector<SaddlePoint>& pts, const cv::Mat& g, std::vector<char>& taken)
-        : pts_(pts), g_(g), taken_(taken)
+        : pts_(pts), g_(g), taken_(taken), index_(pts)
     {
     }
     GrownGrid grow(int seed);
@@ -57,6 +96,7 @@ private:
     const std::vector<SaddlePoint>& pts_;
     const cv::Mat& g_;
     std::vector<char>& taken_;  // in a kept grid already
+    CellIndex index_;
     std::map<std::pair<int, int>, Node> nodes_;
     std::vector<char> here_;  // in this grid
 
@@ -98,20 +138,23 @@ bool Grower::predict(int i, int j, int di, int dj, cv::Point2f& pred) const
     return true;
 }
 
-// The nearest candidate from n along dir, within kRayTol of it.
+// The nearest candidate from n along dir, within kRayTol of it (rings of
+// cells outwards until no nearer one can come).
 int Grower::search_ray(const Node& n, cv::Point2f dir) const
 {
     int best = -1;
     double best_d = 1e30;
-    for (size_t q = 0; q < pts_.size(); ++q) {
-        if (taken_[q] || here_[q]) continue;
-        const cv::Point2f d = pts_[q].p - n.p;
+    auto consider = [&](int q) {
+        if (taken_[size_t(q)] || here_[size_t(q)]) return;
+        const cv::Point2f d = pts_[size_t(q)].p - n.p;
         const double len = cv::norm(d);
-        if (len < 4 || len >= best_d || dot(d, dir) <= 0) continue;
-        if (std::acos(std::min(1.0, dot(d, dir) / len)) > kRayTol) continue;
-        best = int(q);
+        if (len < 4 || len >= best_d || dot(d, dir) <= 0) return;
+        if (std::acos(std::min(1.0, dot(d, dir) / len)) > kRayTol) return;
+        best = q;
         best_d = len;
-    }
+    };
+    for (int r = 0; index_.ring(n.p, r, consider); ++r)
+        if (best >= 0 && best_d < (r - 1) * CellIndex::kCell) break;
     return best;
 }
 
@@ -119,10 +162,12 @@ int Grower::search_near(cv::Point2f pred, double radius) const
 {
     int best = -1;
     double best_d = radius;
-    for (size_t q = 0; q < pts_.size(); ++q) {
-        if (taken_[q] || here_[q]) continue;
-        const double d = cv::norm(pts_[q].p - pred);
-        if (d < best_d) best = int(q), best_d = d;
+    auto consider = [&](int q) {
+        if (taken_[size_t(q)] || here_[size_t(q)]) return;
+        const double d = cv::norm(pts_[size_t(q)].p - pred);
+        if (d < best_d) best = q, best_d = d;
+    };
+    for (int r = 0; r <= int(radius / CellIndex::kCell) + 1 && index_.ring(pred, r, consider); ++r) {
     }
     return best;
 }
@@ -138,10 +183,9 @@ bool Grower::accept(const Node& n, cv::Point2f dir, cv::Point2f other, int q, No
     const double len = cv::norm(step);
     if (len < 4) return false;
     const cv::Point2f s = step * float(1 / len);
-    int along = -1;
-    for (int k = 0; k < 2; ++k)
-        if (off_line(s, c.line[k]) < kLineTol) along = along < 0 || off_line(s, c.line[k]) < off_line(s, c.line[1 - k]) ? k : along;
-    if (along < 0 || std::acos(std::min(1.0, std::fabs(dot(s, dir)))) > kLineTol) return false;
+    const int along = off_line(s, c.line[0]) <= off_line(s, c.line[1]) ? 0 : 1;  // q's edge along the step
+    if (off_line(s, c.line[along]) >= kLineTol || std::acos(std::min(1.0, std::fabs(dot(s, dir)))) > kLineTol)
+        return false;
     cv::Point2f e1 = unit(c.line[along]), e2 = unit(c.line[1 - along]);
     if (dot(e1, dir) < 0) e1 = -e1;
     if (dot(e2, other) < 0) e2 = -e2;
