@@ -235,9 +235,9 @@ GrownGrid Grower::grow(int seed)
             } else {
                 q = search_ray(n, dir);
             }
+            // accept() works in the step's frame: `dir` along the step,
+            // `other` the corner's other frame vector, signed alike
             Node m;
-            // the frame of the step: `dir` along it, `other` across it with
-            // the handedness of (eu, ev) kept (other = ev for +i, eu for +j ...)
             if (q < 0 || !accept(n, dir, other, q, m)) continue;
             // back in the grid's frame: eu along i, ev along j
             Node g = m;
