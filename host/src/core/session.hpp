@@ -14,6 +14,9 @@ namespace axcam {
 struct Corner {
     double X = 0, Y = 0;
     double u = 0, v = 0;
+    // The detector's estimate of the standard deviation of u and v, px
+    // (observations.json "sigma_px"); 0: unknown.
+    double sigma_px = 0;
 };
 
 struct View {

@@ -14,6 +14,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "io/image_io.hpp"
+#include "vision/corner_refine.hpp"
 
 namespace axcam {
 
@@ -24,7 +25,8 @@ struct Grid {
     int cols = 0, rows = 0;
     std::vector<cv::Point2f> p;
     std::vector<char> has;
-    Grid(int c, int r) : cols(c), rows(r), p(size_t(c) * r), has(size_t(c) * r, 0) {}
+    std::vector<double> sigma;  // the refinement's sigma_px (0: unknown)
+    Grid(int c, int r) : cols(c), rows(r), p(size_t(c) * r), has(size_t(c) * r, 0), sigma(size_t(c) * r, 0) {}
     bool in(int i, int j) const { return i >= 0 && j >= 0 && i < cols && j < rows && has[size_t(j) * cols + i]; }
     const cv::Point2f& at(int i, int j) const { return p[size_t(j) * cols + i]; }
     int count() const { return int(std::count(has.begin(), has.end(), 1)); }
@@ -212,7 +214,7 @@ std::vector<Corner> to_corners(const Grid& g, const BoardSpec& board)
     for (int id = 0; id < board.corner_count(); ++id)
         if (g.has[size_t(id)]) {
             const cv::Point2f& p = g.p[size_t(id)];
-            out.push_back({board.corner_x(id), board.corner_y(id), p.x, p.y});
+            out.push_back({board.corner_x(id), board.corner_y(id), p.x, p.y, g.sigma[size_t(id)]});
         }
     return out;
 }
@@ -256,14 +258,71 @@ std::vector<cv::Point> board_outline(const Grid& g)
     return hull;
 }
 
-// Refines each corner with cornerSubPix, the window below 0.4 of its local
-// square so that it never reaches a neighbouring corner or a ChArUco marker
-// (fisheye squares shrink towards the periphery).
+// cornerSubPix on one corner (OpenCV's gradient-orthogonality refinement).
+cv::Point2f subpix(const cv::Mat& grey, cv::Point2f p, int half)
+{
+    const cv::TermCriteria term(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 40, 0.001);
+    std::vector<cv::Point2f> one{p};
+    cv::cornerSubPix(grey, one, cv::Size(half, half), cv::Size(-1, -1), term);
+    return one[0];
+}
+
+// The grid step at (i, j) along (di, dj): half the central difference, or the
+// one-sided one at the board's edge; zero without a neighbour on that axis.
+cv::Point2d grid_step(const Grid& g, int i, int j, int di, int dj)
+{
+    const bool fwd = g.in(i + di, j + dj), back = g.in(i - di, j - dj);
+    if (fwd && back) return 0.5 * cv::Point2d(g.at(i + di, j + dj) - g.at(i - di, j - dj));
+    if (fwd) return cv::Point2d(g.at(i + di, j + dj) - g.at(i, j));
+    if (back) return cv::Point2d(g.at(i, j) - g.at(i - di, j - dj));
+    return {0, 0};
+}
+
+// ChArUco: the grid steps from the marker nearest to p (its sides run along
+// the board's axes: corners 0 -> 1 along X, 0 -> 3 along Y), scaled from the
+// marker's size to the square's.
+void marker_steps(const std::vector<std::vector<cv::Point2f>>& markers, cv::Point2f p, const BoardSpec& board,
+                  cv::Point2d& step_i, cv::Point2d& step_j)
+{
+    double best = 1e300;
+    for (const auto& m : markers) {
+        const double d = cv::norm(0.25f * (m[0] + m[1] + m[2] + m[3]) - p);
+        if (d >= best) continue;
+        best = d;
+        const double scale = board.square_m / board.marker_m;
+        step_i = scale * 0.5 * cv::Point2d(m[1] - m[0] + m[2] - m[3]);
+        step_j = scale * 0.5 * cv::Point2d(m[3] - m[0] + m[2] - m[1]);
+    }
+}
+
+// refine_corner, and if the corner lies beyond reach of its window (big
+// squares, a start some pixels off: ChArUco corners interpolated from the
+// markers at grazing views), once more from where a window of up to three
+// times the size (at most `widest`) puts it.
+bool refine_wide(const cv::Mat& grey, cv::Point2d p, CornerRefineOptions o, int widest, CornerFit& fit)
+{
+    if (refine_corner(grey, p, o, fit)) return true;
+    const int half = o.half_window;
+    o.half_window = std::min(3 * half, widest);
+    if (o.half_window <= half || !refine_corner(grey, p, o, fit)) return false;
+    o.half_window = half;
+    return refine_corner(grey, fit.p, o, fit);
+}
+
+// Refines each corner by fitting the blurred-corner model (corner_refine.hpp),
+// the window below 0.4 of its local square so that it never reaches a
+// neighbouring corner (fisheye squares shrink towards the periphery), the
+// model's edges started along the grid steps; ChArUco: the pixels where a
+// marker may be left out. A corner the model rejects: on a plain board
+// cornerSubPix's position (the board is only used whole, and SB's corner is
+// right; its sigma_px stays 0, unknown); on a ChArUco board it is dropped
+// (partial boards are fine, and such corners are the ones cornerSubPix drags
+// onto a marker at grazing views).
 void refine(const cv::Mat& grey, Grid& grid, int window, const std::vector<std::vector<cv::Point2f>>& markers,
             const BoardSpec& board)
 {
     const Grid g = grid;
-    const cv::TermCriteria term(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 40, 0.001);
+    const bool charuco = board.kind == BoardSpec::Charuco;
     for (int j = 0; j < g.rows; ++j)
         for (int i = 0; i < g.cols; ++i) {
             if (!g.in(i, j)) continue;
@@ -276,9 +335,23 @@ void refine(const cv::Mat& grey, Grid& grid, int window, const std::vector<std::
             }
             const int half = std::min(window, int(0.4 * square));
             if (half < 2) continue;
-            std::vector<cv::Point2f> one{g.at(i, j)};
-            cv::cornerSubPix(grey, one, cv::Size(half, half), cv::Size(-1, -1), term);
-            grid.p[size_t(j) * g.cols + i] = one[0];
+            CornerRefineOptions o;
+            o.half_window = half;
+            o.step_i = grid_step(g, i, j, 1, 0);
+            o.step_j = grid_step(g, i, j, 0, 1);
+            if (charuco && (o.step_i == cv::Point2d() || o.step_j == cv::Point2d()))
+                marker_steps(markers, g.at(i, j), board, o.step_i, o.step_j);
+            if (charuco) o.marker_clearance = 0.5 * (1 - board.marker_m / board.square_m);
+            CornerFit fit;
+            const size_t k = size_t(j) * g.cols + i;
+            if (refine_wide(grey, cv::Point2d(g.at(i, j)), o, int(0.4 * square), fit)) {
+                grid.p[k] = cv::Point2f(fit.p);
+                grid.sigma[k] = fit.sigma_px;
+            } else if (charuco) {
+                grid.has[k] = 0;
+            } else {
+                grid.p[k] = subpix(grey, g.at(i, j), half);
+            }
         }
 }
 
@@ -379,7 +452,9 @@ bool detect_charuco(const cv::Mat& grey, const BoardSpec& board, const DetectOpt
     if (!find_board_markers(grey, cb, markers, ids, reason)) return false;
     std::vector<cv::Point2f> cc;
     std::vector<int> cids;
-    cv::aruco::interpolateCornersCharuco(markers, ids, grey, cb, cc, cids);
+    // A flat image: OpenCV's own cornerSubPix of the interpolated corners then
+    // leaves them where the markers' homographies put them (refine() starts there).
+    cv::aruco::interpolateCornersCharuco(markers, ids, cv::Mat(grey.size(), CV_8UC1, cv::Scalar(128)), cb, cc, cids);
     Grid g(board.cols, board.rows);
     for (size_t k = 0; k < cids.size(); ++k) {
         const int id = cids[k];
