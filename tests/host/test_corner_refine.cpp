@@ -89,24 +89,22 @@ void test_saddles(void**)
             if (!ok) std::printf("saddle %g/%g: rejected: %s\n", k.th1_deg, k.th2_deg, fit.reason.c_str());
             assert_true(ok);
             const double err = cv::norm(fit.p - truth);
-            // noise-free: the model is exact up to the non-orthogonal blur
-            // (symmetric about the corner: no bias) and the 8-bit levels
-            const double limit = k.noise > 0 ? 0.05 : 0.02;
+            // noise-free: the model is exact but for the pixel's area (a box,
+            // not a Gaussian) and the 8-bit levels
+            // with noise: within 4 of its stated standard deviations
+            const double limit = 0.01 + (k.noise > 0 ? 4 * fit.sigma_px : 0);
             if (err > limit)
                 std::printf("saddle %g/%g blur %g noise %g: error %.4f px\n", k.th1_deg, k.th2_deg, k.blur, k.noise,
                             err);
             assert_true(err <= limit);
             double expect = std::fabs(k.th1_deg - k.th2_deg);
             expect = std::min(std::fmod(expect, 180.0), 180 - std::fmod(expect, 180.0));
-            // the product of two erf is exact for orthogonal edges only: the
-            // angle of a narrow blurred wedge comes out a few degrees wider
-            const double tol = std::fabs(expect - 90) < 1 ? 0.5 : 5;
+            const double tol = k.noise > 0 ? 1.5 : 0.5;
             if (std::fabs(fit.edge_angle_deg - expect) >= tol)
                 std::printf("saddle %g/%g: edge angle %.2f, expected %.2f\n", k.th1_deg, k.th2_deg, fit.edge_angle_deg,
                             expect);
             assert_true(std::fabs(fit.edge_angle_deg - expect) < tol);
-            // (and its contrast lower)
-            const double ctol = std::fabs(expect - 90) < 1 ? 5 : 30;
+            const double ctol = k.noise > 0 ? 10 : 5;
             if (std::fabs(fit.contrast - 170) >= ctol)
                 std::printf("saddle %g/%g: contrast %.1f\n", k.th1_deg, k.th2_deg, fit.contrast);
             assert_true(std::fabs(fit.contrast - 170) < ctol);
@@ -115,8 +113,7 @@ void test_saddles(void**)
                 std::printf("saddle %g/%g blur %g noise %g: error %.4f px, sigma_px %.4f, rms %.2f\n", k.th1_deg,
                             k.th2_deg, k.blur, k.noise, err, fit.sigma_px, fit.rms);
             assert_true(fit.sigma_px > 0);
-            // (the misfit of a narrow wedge counts as noise: larger there)
-            assert_true(fit.sigma_px < (k.noise > 0 || std::fabs(expect - 90) > 1 ? 0.1 : 0.01));
+            assert_true(fit.sigma_px < (k.noise > 0 ? 0.05 : 0.01));
         }
 }
 
@@ -276,7 +273,12 @@ void refine_view(const cv::Mat& grey, const std::map<int, cv::Point2d>& exact, c
         o.step_j = 0.5 * (jitter(d, 0.5) - jitter(u, 0.5));
         if (b.kind == BoardSpec::Charuco) o.marker_clearance = 0.5 * (1 - b.marker_m / b.square_m);
         CornerFit fit;
-        if (refine_corner(grey, start, o, fit)) f.model.add(fit.p - p);
+        if (refine_corner(grey, start, o, fit)) {
+            f.model.add(fit.p - p);
+            if (cv::norm(fit.p - p) > 0.15)
+                std::printf("  corner %d: error %.3f px, sigma_px %.3f, rms %.1f, blur %.2f, angle %.1f, contrast %.0f, half %d, pixels %d\n", id,
+                            cv::norm(fit.p - p), fit.sigma_px, fit.rms, fit.blur_px, fit.edge_angle_deg, fit.contrast, half, fit.pixels);
+        }
         else ++f.model.rejected;
         std::vector<cv::Point2f> one{cv::Point2f(start)};
         cv::cornerSubPix(grey, one, cv::Size(half, half), cv::Size(-1, -1),

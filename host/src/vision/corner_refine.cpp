@@ -23,29 +23,82 @@ struct Sample {
     double x, y, level, w;
 };
 
-// The model at (x, y) and, if J is given, its derivatives by the parameters.
+// Gauss-Legendre nodes and weights on [0, 1], n points (Newton on P_n).
+struct GaussLegendre {
+    static constexpr int n = 16;
+    double x[n], w[n];
+    GaussLegendre()
+    {
+        for (int i = 0; i < n; ++i) {
+            double z = std::cos(kPi * (i + 0.75) / (n + 0.5)), dp = 1;
+            for (int it = 0; it < 100; ++it) {
+                double p0 = 1, p1 = z;
+                for (int k = 2; k <= n; ++k) {
+                    const double p2 = ((2 * k - 1) * z * p1 - (k - 1) * p0) / k;
+                    p0 = p1;
+                    p1 = p2;
+                }
+                dp = n * (z * p1 - p0) / (z * z - 1);
+                const double dz = p1 / dp;
+                z -= dz;
+                if (std::fabs(dz) < 1e-15) break;
+            }
+            x[i] = 0.5 * (1 - z);
+            w[i] = 1 / ((1 - z * z) * dp * dp);  // 2 / ((1 - z^2) P_n'^2), halved for [0, 1]
+        }
+    }
+};
+
+// The blurred saddle E(h, k, rho) = E[sgn(h + Z1) sgn(k + Z2)], (Z1, Z2)
+// standard normal with correlation rho: 1 - 2 Phi(h) - 2 Phi(k) +
+// 4 Phi2(h, k; rho), i.e. erf(h/sqrt2) erf(k/sqrt2) plus (2/pi) times the
+// integral over t in [0, asin rho] of exp(-(h^2 - 2 h k sin t + k^2) / (2 cos^2 t))
+// (Phi2 by the arcsine substitution of its rho-derivative, the bivariate
+// normal density). Its partial derivatives are closed-form (dE).
+double blurred_saddle(double h, double k, double rho, double dE[3])
+{
+    static const GaussLegendre gl;
+    const double alpha = std::asin(rho);
+    double integral = 0;
+    for (int i = 0; i < GaussLegendre::n; ++i) {
+        const double t = alpha * gl.x[i], st = std::sin(t), ct = std::cos(t);
+        integral += gl.w[i] * std::exp(-(h * h - 2 * h * k * st + k * k) / (2 * ct * ct));
+    }
+    const double E = std::erf(h / std::sqrt(2.0)) * std::erf(k / std::sqrt(2.0)) + 2 / kPi * alpha * integral;
+    if (dE) {
+        const double q = std::max(1e-12, 1 - rho * rho), sq = std::sqrt(2 * q);
+        const double phi_h = std::exp(-0.5 * h * h) / std::sqrt(2 * kPi), phi_k = std::exp(-0.5 * k * k) / std::sqrt(2 * kPi);
+        dE[0] = 2 * phi_h * std::erf((k - rho * h) / sq);
+        dE[1] = 2 * phi_k * std::erf((h - rho * k) / sq);
+        dE[2] = 2 / (kPi * std::sqrt(q)) * std::exp(-(h * h - 2 * rho * h * k + k * k) / (2 * q));
+    }
+    return E;
+}
+
+// The model at (x, y) and, if J is given, its derivatives by the parameters:
+// a + b E(d1 / s, d2 / s, n1 . n2) + g . (x, y), d_k = n_k . (p - c).
 double model(const Vec& q, double x, double y, double* J)
 {
     const double c1 = std::cos(q[TH1]), s1 = std::sin(q[TH1]);
     const double c2 = std::cos(q[TH2]), s2 = std::sin(q[TH2]);
     const double dx = x - q[X0], dy = y - q[Y0];
-    const double d1 = c1 * dx + s1 * dy, d2 = c2 * dx + s2 * dy;
-    const double k = 1 / (std::sqrt(2.0) * q[S]);
-    const double e1 = std::erf(d1 * k), e2 = std::erf(d2 * k);
-    const double value = q[A] + q[B] * e1 * e2 + q[GX] * x + q[GY] * y;
+    const double h = (c1 * dx + s1 * dy) / q[S], k = (c2 * dx + s2 * dy) / q[S];
+    const double rho = std::cos(q[TH1] - q[TH2]);
+    double dE[3];
+    const double E = blurred_saddle(h, k, rho, J ? dE : nullptr);
+    const double value = q[A] + q[B] * E + q[GX] * x + q[GY] * y;
     if (!J) return value;
-    // d erf(d k) / d d = 2 k / sqrt(pi) exp(-(d k)^2); d d_k / d c = -n_k,
-    // d d_k / d th_k = n_k-perp . (p - c), d (d k) / d s = -d k / s.
-    const double g1 = 2 * k / std::sqrt(kPi) * std::exp(-d1 * d1 * k * k);
-    const double g2 = 2 * k / std::sqrt(kPi) * std::exp(-d2 * d2 * k * k);
-    const double b1 = q[B] * g1 * e2, b2 = q[B] * e1 * g2;  // d value / d d1, d d2
-    J[X0] = -b1 * c1 - b2 * c2;
-    J[Y0] = -b1 * s1 - b2 * s2;
-    J[TH1] = b1 * (-s1 * dx + c1 * dy);
-    J[TH2] = b2 * (-s2 * dx + c2 * dy);
+    // dh / dc = -n1 / s, dh / dth1 = n1-perp . (p - c) / s, dh / ds = -h / s
+    // (k likewise), drho / dth1 = -sin(th1 - th2) = -drho / dth2.
+    const double bh = q[B] * dE[0] / q[S], bk = q[B] * dE[1] / q[S], br = q[B] * dE[2];
+    const double sd = std::sin(q[TH1] - q[TH2]);
+    J[X0] = -bh * c1 - bk * c2;
+    J[Y0] = -bh * s1 - bk * s2;
+    J[TH1] = bh * (-s1 * dx + c1 * dy) - br * sd;
+    J[TH2] = bk * (-s2 * dx + c2 * dy) + br * sd;
     J[A] = 1;
-    J[B] = e1 * e2;
-    J[S] = -(b1 * d1 + b2 * d2) / q[S];
+    J[B] = E;
+    J[S] = -(bh * h + bk * k);
     J[GX] = x;
     J[GY] = y;
     return value;
@@ -76,7 +129,8 @@ void normal_equations(const std::vector<Sample>& px, const Vec& q, Mat& H, Vec& 
 }
 
 // Levenberg-Marquardt from q; the iterations used. The blur is kept above
-// 0.15 px (a step below is refused like one that raises the cost).
+// 0.15 px and the edges apart by 6 deg (a step beyond is refused like one
+// that raises the cost).
 int levenberg_marquardt(const std::vector<Sample>& px, Vec& q)
 {
     double lambda = 1e-3, c = cost(px, q);
@@ -91,7 +145,8 @@ int levenberg_marquardt(const std::vector<Sample>& px, Vec& q)
             Hl.diagonal() += lambda * H.diagonal().cwiseMax(1e-12);
             const Vec step = Hl.ldlt().solve(g);
             const Vec next = q + step;
-            const double cn = step.allFinite() && next[S] > 0.15 ? cost(px, next) : INFINITY;
+            const bool usable = step.allFinite() && next[S] > 0.15 && std::fabs(std::cos(next[TH1] - next[TH2])) < 0.995;
+            const double cn = usable ? cost(px, next) : INFINITY;
             if (cn < c) {
                 accepted = true;
                 const bool small = std::hypot(step[X0], step[Y0]) < 1e-5 && c - cn < 1e-10 * c;
@@ -285,7 +340,9 @@ bool refine_corner(const cv::Mat& grey, cv::Point2d initial, const CornerRefineO
     fit.edge_angle_deg = angle * 180 / kPi;
     fit.sigma_px = position_sigma(px, q, fit.rms);
     if (!(fit.contrast >= opt.min_contrast)) return reject(fit, "contrast too low");
-    if (!(fit.contrast >= 4 * fit.rms)) return reject(fit, "contrast too low for the residual");
+    // a residual above a tenth of the contrast: the window does not hold the
+    // model's corner (a marker's edge, a strongly bent edge, a second corner)
+    if (!(fit.rms <= 0.1 * fit.contrast)) return reject(fit, "the corner model does not fit (residual above 10 % of the contrast)");
     if (!(fit.edge_angle_deg >= 12)) return reject(fit, "edges nearly parallel");
     if (!(fit.blur_px <= 0.5 * opt.half_window)) return reject(fit, "blur as wide as the window");
     if (!std::isfinite(fit.sigma_px)) return reject(fit, "position undetermined");

@@ -54,7 +54,8 @@ struct CornerFit {
 // False, with fit.reason set, for an unusable input (empty or not 8-bit
 // image, non-finite position, window below 2 px or not inside the image) or
 // a rejected fit (no convergence, walked more than half the window, contrast
-// below min_contrast, edges nearly parallel, blur as wide as the window).
+// below min_contrast, residual above 10 % of the contrast, edges nearly
+// parallel, blur as wide as the window).
 bool refine_corner(const cv::Mat& grey, cv::Point2d initial, const CornerRefineOptions& options, CornerFit& fit);
 
 }  // namespace axcam
