@@ -99,7 +99,7 @@ void test_saddles(void**)
             assert_true(err <= limit);
             double expect = std::fabs(k.th1_deg - k.th2_deg);
             expect = std::min(std::fmod(expect, 180.0), 180 - std::fmod(expect, 180.0));
-            const double tol = k.noise > 0 ? 1.5 : 0.5;
+            const double tol = k.noise > 0 ? 3 : 0.5;
             if (std::fabs(fit.edge_angle_deg - expect) >= tol)
                 std::printf("saddle %g/%g: edge angle %.2f, expected %.2f\n", k.th1_deg, k.th2_deg, fit.edge_angle_deg,
                             expect);
