@@ -15,7 +15,14 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <stdlib.h>
+#include <unistd.h>
+
+#include <fstream>
+#include <stdexcept>
+
 #include "core/rng.hpp"
+#include "io/json_io.hpp"
 #include "sim/render_chart.hpp"
 #include "sim/synth.hpp"
 #include "sim/truth_lens.hpp"
@@ -358,6 +365,67 @@ void test_rendered_views(void**)
     assert_true(all.detect.max <= 0.5);
 }
 
+// Corner::sigma_px in observations.json: a fifth element when known, read
+// back; four elements read as 0 (unknown); a negative one refused.
+void test_sigma_in_observations(void**)
+{
+    char tmpl[] = "/tmp/axcam-corner-refine-XXXXXX";
+    assert_non_null(mkdtemp(tmpl));
+    const std::string dir = tmpl, f = dir + "/obs.json";
+    Observations o;
+    o.image_width = 100;
+    o.image_height = 80;
+    o.views.push_back({"a", {{0, 0, 10.5, 20.25, 0.0125}, {0.04, 0, 30.5, 20.5}}});
+    write_observations(f, o);
+    const Observations r = read_observations(f);
+    assert_int_equal(r.views.size(), 1);
+    assert_int_equal(r.views[0].corners.size(), 2);
+    assert_true(std::fabs(r.views[0].corners[0].sigma_px - 0.0125) < 1e-12);
+    assert_true(r.views[0].corners[1].sigma_px == 0);
+    assert_true(r.views[0].corners[0].u == 10.5 && r.views[0].corners[1].X == 0.04);
+    auto message = [&](const std::string& corners) {
+        std::ofstream(f) << "{\"image_width\": 4, \"image_height\": 2, \"views\": [{\"name\": \"a\", \"corners\": ["
+                         << corners << "]}]}";
+        try {
+            read_observations(f);
+        } catch (const std::exception& e) {
+            return std::string(e.what());
+        }
+        return std::string();
+    };
+    assert_true(message("[0, 0, 1, 2, -0.1]").find("corners[0][4]: expected sigma_px, a number >= 0") !=
+                std::string::npos);
+    assert_true(message("[0, 0, 1, 2, \"x\"]").find("corners[0][4]: expected a number, got string") !=
+                std::string::npos);
+    assert_true(message("[0, 0, 1, 2, 0.1, 7]").find("expected [X, Y, u, v], got 6 elements") != std::string::npos);
+    assert_true(message("[0, 0, 1, 2, 0.1]").empty());
+    unlink(f.c_str());
+    rmdir(dir.c_str());
+}
+
+// detect_view fills sigma_px: positive, small on a clean image.
+void test_detect_fills_sigma(void**)
+{
+    const BoardSpec b = parse_board("checkerboard:5x4:0.04");
+    cv::Mat img(300, 360, CV_8U, cv::Scalar(225));
+    for (int j = 0; j < 5; ++j)  // 6 x 5 squares: 5 x 4 inner corners
+        for (int i = 0; i < 6; ++i)
+            if ((i + j) % 2 == 0) cv::rectangle(img, cv::Rect(40 + 40 * i, 30 + 40 * j, 40, 40), cv::Scalar(25), cv::FILLED);
+    cv::GaussianBlur(img, img, cv::Size(0, 0), 1.0);
+    std::vector<Corner> corners;
+    std::string reason;
+    const bool found = detect_view(img, b, DetectOptions{}, corners, reason);
+    if (!found) std::printf("detect_view: %s\n", reason.c_str());
+    assert_true(found);
+    assert_int_equal(corners.size(), 20);
+    for (const Corner& c : corners) {
+        assert_true(c.sigma_px > 0 && c.sigma_px < 0.02);
+        // the corners lie on the drawn grid (pixel edges at 40 k - 0.5)
+        const double fu = std::fmod(c.u + 0.5, 40.0), fv = std::fmod(c.v + 0.5 - 30, 40.0);
+        assert_true(std::min(fu, 40 - fu) < 0.02 && std::min(fv, 40 - fv) < 0.02);
+    }
+}
+
 }  // namespace
 
 int main(void)
@@ -366,6 +434,8 @@ int main(void)
         cmocka_unit_test(test_saddles),
         cmocka_unit_test(test_sigma_matches_scatter),
         cmocka_unit_test(test_bad_input),
+        cmocka_unit_test(test_sigma_in_observations),
+        cmocka_unit_test(test_detect_fills_sigma),
         cmocka_unit_test(test_rendered_views),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);

@@ -124,7 +124,11 @@ std::string observations_text(const Observations& o)
     j["views"] = ojson::array();
     for (const View& v : o.views) {
         ojson corners = ojson::array();
-        for (const Corner& c : v.corners) corners.push_back(finite_array(std::array<double, 4>{{c.X, c.Y, c.u, c.v}}, "corner"));
+        for (const Corner& c : v.corners)
+            // the detector's sigma_px as a fifth element when known (> 0)
+            corners.push_back(c.sigma_px > 0
+                                  ? finite_array(std::array<double, 5>{{c.X, c.Y, c.u, c.v, c.sigma_px}}, "corner")
+                                  : finite_array(std::array<double, 4>{{c.X, c.Y, c.u, c.v}}, "corner"));
         ojson view;
         view["name"] = v.name;
         view["corners"] = std::move(corners);

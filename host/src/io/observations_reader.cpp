@@ -130,7 +130,7 @@ private:
     std::vector<Slot> open_;  // the slots of the open objects and arrays
     std::string key_;
     size_t coordinates_ = 0;  // elements of the corner being read
-    double corner_[4] = {0, 0, 0, 0};
+    double corner_[5] = {0, 0, 0, 0, 0};
     bool has_width_ = false, has_height_ = false, has_views_ = false, has_name_ = false, has_corners_ = false;
 };
 
@@ -147,8 +147,8 @@ Slot ObservationsHandler::begin()
     case Slot::views: return Slot::view;
     case Slot::view: return key_ == "name" ? Slot::name : key_ == "corners" ? Slot::corners : Slot::skip;
     case Slot::corners: return Slot::corner;
-    case Slot::corner:  // a fifth element is counted, then skipped
-        return coordinates_++ < 4 ? Slot::coordinate : Slot::skip;
+    case Slot::corner:  // [X, Y, u, v] or [X, Y, u, v, sigma_px]; a sixth is counted, then skipped
+        return coordinates_++ < 5 ? Slot::coordinate : Slot::skip;
     default: return Slot::skip;
     }
 }
@@ -164,6 +164,7 @@ bool ObservationsHandler::number(double d)
 {
     const Slot s = begin();
     if (s == Slot::coordinate) {
+        if (coordinates_ == 5 && !(d >= 0 && d < 1e6)) path_.reject("expected sigma_px, a number >= 0 (px; 0: unknown)");
         corner_[coordinates_ - 1] = d;
     } else if (s == Slot::width || s == Slot::height) {
         if (!(d >= 1 && d <= 1e6 && d == std::floor(d))) path_.reject("expected a positive integer (at most 1000000)");
@@ -199,7 +200,7 @@ bool ObservationsHandler::start_array(std::size_t)
     const Slot s = begin();
     if (s == Slot::views) has_views_ = true;
     else if (s == Slot::corners) has_corners_ = true;
-    else if (s == Slot::corner) coordinates_ = 0;
+    else if (s == Slot::corner) coordinates_ = 0, corner_[4] = 0;
     else if (s != Slot::skip) wrong(s, "array");
     return open(s, false);
 }
@@ -227,9 +228,10 @@ bool ObservationsHandler::end_array()
     open_.pop_back();
     path_.close();
     if (s == Slot::corner) {
-        if (coordinates_ != 4)
-            path_.reject("expected [X, Y, u, v], got " + std::to_string(coordinates_) + " elements");
-        result.views.back().corners.push_back({corner_[0], corner_[1], corner_[2], corner_[3]});
+        if (coordinates_ != 4 && coordinates_ != 5)
+            path_.reject("expected [X, Y, u, v], got " + std::to_string(coordinates_) +
+                         " elements (or [X, Y, u, v, sigma_px])");
+        result.views.back().corners.push_back({corner_[0], corner_[1], corner_[2], corner_[3], corner_[4]});
         ++corners;
     }
     return true;
