@@ -1,7 +1,7 @@
 // observations_reader.hpp — observations.json (and dense.json, the same
 // format with more fields) read as a stream: the corners go straight into the
 // Observations, never into a JSON document: reading a session of a million
-// correspondences takes little beyond the result's 32 bytes a corner (and,
+// correspondences takes little beyond the result's 40 bytes a corner (and,
 // for a moment, 24 bytes a corner of the view whose repeats are checked).
 // Format: docs/host-files.md; what is refused: docs/promises.md, "Reading files".
 #pragma once
