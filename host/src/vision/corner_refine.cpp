@@ -25,7 +25,7 @@ struct Sample {
 
 // Gauss-Legendre nodes and weights on [0, 1], n points (Newton on P_n).
 struct GaussLegendre {
-    static constexpr int n = 16;
+    static constexpr int n = 10;
     double x[n], w[n];
     GaussLegendre()
     {
@@ -49,53 +49,67 @@ struct GaussLegendre {
     }
 };
 
-// The blurred saddle E(h, k, rho) = E[sgn(h + Z1) sgn(k + Z2)], (Z1, Z2)
-// standard normal with correlation rho: 1 - 2 Phi(h) - 2 Phi(k) +
-// 4 Phi2(h, k; rho), i.e. erf(h/sqrt2) erf(k/sqrt2) plus (2/pi) times the
-// integral over t in [0, asin rho] of exp(-(h^2 - 2 h k sin t + k^2) / (2 cos^2 t))
-// (Phi2 by the arcsine substitution of its rho-derivative, the bivariate
-// normal density). Its partial derivatives are closed-form (dE).
-double blurred_saddle(double h, double k, double rho, double dE[3])
-{
-    static const GaussLegendre gl;
-    const double alpha = std::asin(rho);
-    double integral = 0;
-    for (int i = 0; i < GaussLegendre::n; ++i) {
-        const double t = alpha * gl.x[i], st = std::sin(t), ct = std::cos(t);
-        integral += gl.w[i] * std::exp(-(h * h - 2 * h * k * st + k * k) / (2 * ct * ct));
+// The parts of the model that do not depend on the pixel: the edge normals,
+// rho = n1 . n2 and the quadrature nodes of the integral below.
+struct Saddle {
+    double c1, s1, c2, s2, rho, alpha, sd;  // sd = sin(th1 - th2)
+    double sin_t[GaussLegendre::n], inv_2cos2[GaussLegendre::n], w[GaussLegendre::n];
+    explicit Saddle(const Vec& q)
+    {
+        static const GaussLegendre gl;
+        c1 = std::cos(q[TH1]), s1 = std::sin(q[TH1]), c2 = std::cos(q[TH2]), s2 = std::sin(q[TH2]);
+        rho = std::cos(q[TH1] - q[TH2]);
+        sd = std::sin(q[TH1] - q[TH2]);
+        alpha = std::asin(std::clamp(rho, -1.0, 1.0));
+        for (int i = 0; i < GaussLegendre::n; ++i) {
+            const double t = alpha * gl.x[i], ct = std::cos(t);
+            sin_t[i] = std::sin(t);
+            inv_2cos2[i] = 1 / (2 * ct * ct);
+            w[i] = alpha * gl.w[i];
+        }
     }
-    const double E = std::erf(h / std::sqrt(2.0)) * std::erf(k / std::sqrt(2.0)) + 2 / kPi * alpha * integral;
-    if (dE) {
-        const double q = std::max(1e-12, 1 - rho * rho), sq = std::sqrt(2 * q);
-        const double phi_h = std::exp(-0.5 * h * h) / std::sqrt(2 * kPi), phi_k = std::exp(-0.5 * k * k) / std::sqrt(2 * kPi);
-        dE[0] = 2 * phi_h * std::erf((k - rho * h) / sq);
-        dE[1] = 2 * phi_k * std::erf((h - rho * k) / sq);
-        dE[2] = 2 / (kPi * std::sqrt(q)) * std::exp(-(h * h - 2 * rho * h * k + k * k) / (2 * q));
+
+    // E(h, k, rho) = E[sgn(h + Z1) sgn(k + Z2)], (Z1, Z2) standard normal
+    // with correlation rho: 1 - 2 Phi(h) - 2 Phi(k) + 4 Phi2(h, k; rho), i.e.
+    // erf(h/sqrt2) erf(k/sqrt2) plus (2/pi) times the integral over t in
+    // [0, asin rho] of exp(-(h^2 - 2 h k sin t + k^2) / (2 cos^2 t)) (Phi2 by
+    // the arcsine substitution of its rho-derivative, the bivariate normal
+    // density). Its partial derivatives are closed-form (dE).
+    double E(double h, double k, double dE[3]) const
+    {
+        double integral = 0;
+        for (int i = 0; i < GaussLegendre::n; ++i)
+            integral += w[i] * std::exp(-(h * h - 2 * h * k * sin_t[i] + k * k) * inv_2cos2[i]);
+        const double e = std::erf(h / std::sqrt(2.0)) * std::erf(k / std::sqrt(2.0)) + 2 / kPi * integral;
+        if (dE) {
+            const double q = std::max(1e-12, 1 - rho * rho), sq = std::sqrt(2 * q);
+            const double phi_h = std::exp(-0.5 * h * h) / std::sqrt(2 * kPi);
+            const double phi_k = std::exp(-0.5 * k * k) / std::sqrt(2 * kPi);
+            dE[0] = 2 * phi_h * std::erf((k - rho * h) / sq);
+            dE[1] = 2 * phi_k * std::erf((h - rho * k) / sq);
+            dE[2] = 2 / (kPi * std::sqrt(q)) * std::exp(-(h * h - 2 * rho * h * k + k * k) / (2 * q));
+        }
+        return e;
     }
-    return E;
-}
+};
 
 // The model at (x, y) and, if J is given, its derivatives by the parameters:
 // a + b E(d1 / s, d2 / s, n1 . n2) + g . (x, y), d_k = n_k . (p - c).
-double model(const Vec& q, double x, double y, double* J)
+double model(const Vec& q, const Saddle& m, double x, double y, double* J)
 {
-    const double c1 = std::cos(q[TH1]), s1 = std::sin(q[TH1]);
-    const double c2 = std::cos(q[TH2]), s2 = std::sin(q[TH2]);
     const double dx = x - q[X0], dy = y - q[Y0];
-    const double h = (c1 * dx + s1 * dy) / q[S], k = (c2 * dx + s2 * dy) / q[S];
-    const double rho = std::cos(q[TH1] - q[TH2]);
+    const double h = (m.c1 * dx + m.s1 * dy) / q[S], k = (m.c2 * dx + m.s2 * dy) / q[S];
     double dE[3];
-    const double E = blurred_saddle(h, k, rho, J ? dE : nullptr);
+    const double E = m.E(h, k, J ? dE : nullptr);
     const double value = q[A] + q[B] * E + q[GX] * x + q[GY] * y;
     if (!J) return value;
     // dh / dc = -n1 / s, dh / dth1 = n1-perp . (p - c) / s, dh / ds = -h / s
     // (k likewise), drho / dth1 = -sin(th1 - th2) = -drho / dth2.
     const double bh = q[B] * dE[0] / q[S], bk = q[B] * dE[1] / q[S], br = q[B] * dE[2];
-    const double sd = std::sin(q[TH1] - q[TH2]);
-    J[X0] = -bh * c1 - bk * c2;
-    J[Y0] = -bh * s1 - bk * s2;
-    J[TH1] = bh * (-s1 * dx + c1 * dy) - br * sd;
-    J[TH2] = bk * (-s2 * dx + c2 * dy) + br * sd;
+    J[X0] = -bh * m.c1 - bk * m.c2;
+    J[Y0] = -bh * m.s1 - bk * m.s2;
+    J[TH1] = bh * (-m.s1 * dx + m.c1 * dy) - br * m.sd;
+    J[TH2] = bk * (-m.s2 * dx + m.c2 * dy) + br * m.sd;
     J[A] = 1;
     J[B] = E;
     J[S] = -(bh * h + bk * k);
@@ -107,8 +121,9 @@ double model(const Vec& q, double x, double y, double* J)
 double cost(const std::vector<Sample>& px, const Vec& q)
 {
     double c = 0;
+    const Saddle m(q);
     for (const Sample& s : px) {
-        const double r = s.level - model(q, s.x, s.y, nullptr);
+        const double r = s.level - model(q, m, s.x, s.y, nullptr);
         c += s.w * r * r;
     }
     return c;
@@ -120,8 +135,9 @@ void normal_equations(const std::vector<Sample>& px, const Vec& q, Mat& H, Vec& 
     H.setZero();
     g.setZero();
     double J[kParams];
+    const Saddle m(q);
     for (const Sample& s : px) {
-        const double r = s.level - model(q, s.x, s.y, J);
+        const double r = s.level - model(q, m, s.x, s.y, J);
         const Eigen::Map<const Vec> j(J);
         H.noalias() += s.w * j * j.transpose();
         g += s.w * r * j;
@@ -149,7 +165,7 @@ int levenberg_marquardt(const std::vector<Sample>& px, Vec& q)
             const double cn = usable ? cost(px, next) : INFINITY;
             if (cn < c) {
                 accepted = true;
-                const bool small = std::hypot(step[X0], step[Y0]) < 1e-5 && c - cn < 1e-10 * c;
+                const bool small = std::hypot(step[X0], step[Y0]) < 1e-4 && c - cn < 1e-8 * c;
                 q = next;
                 c = cn;
                 lambda = std::max(lambda / 3, 1e-9);
@@ -263,8 +279,9 @@ Vec start(const std::vector<Sample>& px, const CornerRefineOptions& opt)
     Eigen::Vector2d rhs = Eigen::Vector2d::Zero();
     q[A] = 0;
     q[B] = 1;
+    const Saddle m(q);
     for (const Sample& s : px) {
-        const double f = model(q, s.x, s.y, nullptr);  // e1 * e2
+        const double f = model(q, m, s.x, s.y, nullptr);  // E
         const Eigen::Vector2d v(1, f);
         N += s.w * v * v.transpose();
         rhs += s.w * s.level * v;
@@ -282,8 +299,9 @@ double position_sigma(const std::vector<Sample>& px, const Vec& q, double& rms)
 {
     Mat H = Mat::Zero(), M = Mat::Zero();
     double J[kParams], sw = 0, sw2 = 0, swr2 = 0;
+    const Saddle m(q);
     for (const Sample& s : px) {
-        const double r = s.level - model(q, s.x, s.y, J);
+        const double r = s.level - model(q, m, s.x, s.y, J);
         const Eigen::Map<const Vec> j(J);
         H.noalias() += s.w * j * j.transpose();
         M.noalias() += s.w * s.w * j * j.transpose();
@@ -320,15 +338,23 @@ bool refine_corner(const cv::Mat& grey, cv::Point2d initial, const CornerRefineO
     cv::Point2d o = initial;
     std::vector<Sample> px;
     Vec q;
+    cv::Point2d moved_by(0, 0);  // the window origin's last move
     for (int round = 0; round < 4; ++round) {
         if (!gather(grey, o, opt, px)) return reject(fit, "window not inside the image");
         mask_markers(px, opt);
         if (int(px.size()) < 3 * kParams) return reject(fit, "too few pixels in the window");
-        q = start(px, opt);
+        if (round == 0) {
+            q = start(px, opt);
+        } else {  // the last fit, moved to the new window's origin
+            q[A] += q[GX] * moved_by.x + q[GY] * moved_by.y;
+            q[X0] -= moved_by.x;
+            q[Y0] -= moved_by.y;
+        }
         fit.iterations += levenberg_marquardt(px, q);
         if (!q.allFinite()) return reject(fit, "fit diverged");
         const cv::Point2d moved(q[X0], q[Y0]);
         o += moved;
+        moved_by = moved;
         if (cv::norm(o - initial) > 0.5 * opt.half_window) return reject(fit, "walked more than half the window");
         if (cv::norm(moved) < 0.02) break;
     }
