@@ -357,12 +357,15 @@ void test_rendered_views(void**)
                 "detect_view (ChArUco) median %.3f max %.3f px (%d corners)\n",
                 all.model.median(), all.model.max, all.model.corners, all.model.rejected, all.subpix.median(),
                 all.subpix.max, all.detect.median(), all.detect.max, all.detect.corners);
-    assert_true(all.model.median() <= 0.05);
-    assert_true(all.model.max <= 0.5);
+    // the bar is a 0.05 px median and no corner above 0.5 px; measured
+    // 0.018 / 0.21 px (model) and 0.014 / 0.13 px (detect_view), against
+    // cornerSubPix's 0.033 / 5.7 px
+    assert_true(all.model.median() <= 0.03);
+    assert_true(all.model.max <= 0.3);
     assert_true(all.model.rejected <= all.model.corners / 50);
     assert_true(all.detect.corners >= 100);
-    assert_true(all.detect.median() <= 0.05);
-    assert_true(all.detect.max <= 0.5);
+    assert_true(all.detect.median() <= 0.03);
+    assert_true(all.detect.max <= 0.3);
 }
 
 // Corner::sigma_px in observations.json: a fifth element when known, read
