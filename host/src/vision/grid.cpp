@@ -92,6 +92,7 @@ Grid transform(const Grid& g, int rot, bool mirror)
             const int jj = mirror ? g.rows - 1 - j : j;
             m.p[size_t(j) * g.cols + i] = g.at(i, jj);
             m.has[size_t(j) * g.cols + i] = g.has[size_t(jj) * g.cols + i];
+            m.sigma[size_t(j) * g.cols + i] = g.sigma[size_t(jj) * g.cols + i];
         }
     Grid out(rot % 2 ? g.rows : g.cols, rot % 2 ? g.cols : g.rows);
     for (int j = 0; j < out.rows; ++j)
@@ -102,6 +103,7 @@ Grid transform(const Grid& g, int rot, bool mirror)
             else if (rot == 3) { si = m.cols - 1 - j; sj = i; }
             out.p[size_t(j) * out.cols + i] = m.at(si, sj);
             out.has[size_t(j) * out.cols + i] = m.has[size_t(sj) * m.cols + si];
+            out.sigma[size_t(j) * out.cols + i] = m.sigma[size_t(sj) * m.cols + si];
         }
     return out;
 }

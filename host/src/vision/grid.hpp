@@ -17,7 +17,8 @@ struct Grid {
     int cols = 0, rows = 0;
     std::vector<cv::Point2f> p;
     std::vector<char> has;
-    Grid(int c, int r) : cols(c), rows(r), p(size_t(c) * r), has(size_t(c) * r, 0) {}
+    std::vector<double> sigma;  // the refinement's sigma_px (0: unknown)
+    Grid(int c, int r) : cols(c), rows(r), p(size_t(c) * r), has(size_t(c) * r, 0), sigma(size_t(c) * r, 0) {}
     bool in(int i, int j) const { return i >= 0 && j >= 0 && i < cols && j < rows && has[size_t(j) * cols + i]; }
     const cv::Point2f& at(int i, int j) const { return p[size_t(j) * cols + i]; }
     void set(int i, int j, cv::Point2f q)
