@@ -81,8 +81,10 @@ void test_rendered_session(void**)
         for (size_t j = 0; j < exact.observations.views.size(); ++j)
             if (exact.observations.views[j].name == v.name) truth.poses.push_back(exact.truth.poses[j]);
 
+    // No outlier removal: the corner model leaves no corner of a grazing view
+    // a pixel or two off (cornerSubPix did; this test needed --outliers 0.6).
     CalibrationOptions co;
-    co.outlier_px = 0.6;  // a few corners at grazing views are off by a pixel or two
+    co.outlier_px = 0;
     const CalibrationResult from_images = calibrate(d.observations, co);
     const Evaluation e_images = evaluate(from_images.params, truth, d.observations, from_images.poses);
 
