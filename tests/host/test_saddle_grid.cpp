@@ -12,6 +12,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "sim/corner_truth.hpp"
 #include "sim/render_chart.hpp"
 #include "sim/synth.hpp"
 #include "sim/truth_lens.hpp"
@@ -330,6 +331,87 @@ void test_opencv_detector_kept(void**)
     assert_true(threw);
 }
 
+
+// ---- a board with a corner the candidates miss --------------------------------
+
+// View 21 of a fisheye190-vga session (seed 4) through the hard image
+// formation (blur up to 1.5 px, noise 3, JPEG 70): 6x7 at 60 mm, wholly in
+// view; the grid grows with 41 of its 42 corners (one candidate fails the ring
+// test). Missed before ("the largest grid seen is 6x7 with 41 corners"); the
+// missing corner is now fitted by the corner model where its grid lines put it.
+struct VgaView {
+    SynthResult s;
+    BoardSpec board = parse_board("checkerboard:6x7:0.06");
+    Image img;
+};
+
+VgaView vga_view()
+{
+    SynthOptions so;
+    so.lens = "fisheye190-vga";
+    so.views = 36;
+    so.noise_px = 0;
+    so.heldout_views = 0;
+    so.test_points_per_depth = 0;
+    so.seed = 4;
+    so.board_cols = 6;
+    so.board_rows = 7;
+    so.square_m = 0.06;
+    VgaView v;
+    v.s = synthesize(so);
+    ChartRenderOptions ro;
+    ro.blur_max_sigma_px = 1.5;
+    ro.noise_sigma = 3;
+    ro.jpeg_quality = 70;
+    ro.seed ^= 21;
+    const ChartRenderer renderer(chart_camera(v.s.truth.lens), v.board, 2);
+    v.img = renderer.render(v.s.truth.poses[21], ro);
+    return v;
+}
+
+void test_missing_corner_completed(void**)
+{
+    VgaView v = vga_view();
+    assert_int_equal(int(v.s.observations.views[21].corners.size()), 42);  // wholly in view
+    const cv::Mat grey(int(v.img.height), int(v.img.width), CV_8UC1, v.img.pixels.data());
+    std::vector<Corner> corners;
+    std::string reason;
+    const bool ok = detect_view(grey, v.board, DetectOptions{}, corners, reason);
+    if (!ok) std::printf("  %s\n", reason.c_str());
+    assert_true(ok);
+    assert_int_equal(int(corners.size()), 42);
+    // 6 + 7 odd: the labels follow the physical board, no half turn allowed
+    bool half_turn = true;
+    const TruthModel truth(v.s.truth.lens);
+    double worst = 0;
+    for (const CornerError& e : corner_errors(truth, v.s.truth.poses[21], v.board, corners, &half_turn))
+        worst = std::max(worst, e.norm());
+    std::printf("  fisheye190-vga view 21: 42 corners, largest error %.3f px\n", worst);
+    assert_false(half_turn);
+    assert_true(worst < 0.5);  // a wrong label would be a whole square (20+ px) off
+}
+
+// The same view with one corner genuinely hidden (a grey disc of 0.45
+// squares over it, so that no pyramid level sees its X): the grid lacks it,
+// the corner model finds no corner there, and the board is rejected saying
+// so, not completed by guessing.
+void test_hidden_corner_not_guessed(void**)
+{
+    VgaView v = vga_view();
+    cv::Mat grey(int(v.img.height), int(v.img.width), CV_8UC1, v.img.pixels.data());
+    const Corner& c = v.s.observations.views[21].corners[15];  // corner (3, 2)
+    const Corner& n = v.s.observations.views[21].corners[16];
+    const double square = std::hypot(n.u - c.u, n.v - c.v);
+    cv::circle(grey, cv::Point(int(std::lround(c.u)), int(std::lround(c.v))), int(0.45 * square), cv::Scalar(128),
+               cv::FILLED);
+    std::vector<Corner> corners;
+    std::string reason;
+    assert_false(detect_view(grey, v.board, DetectOptions{}, corners, reason));
+    std::printf("  corner (3, 2) hidden: %s\n", reason.c_str());
+    assert_true(contains(reason, "board not found"));
+    assert_true(contains(reason, "1 not found where the grid's lines put them (corner model: contrast too low)"));
+}
+
 }  // namespace
 
 int main(void)
@@ -343,6 +425,8 @@ int main(void)
         cmocka_unit_test(test_mirrored_image),
         cmocka_unit_test(test_opencv_detector_kept),
         cmocka_unit_test(test_rendered_views),
+        cmocka_unit_test(test_missing_corner_completed),
+        cmocka_unit_test(test_hidden_corner_not_guessed),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

@@ -254,16 +254,99 @@ bool find_opencv(const cv::Mat& grey, const BoardSpec& board, const DetectOption
     return true;
 }
 
+// A grown grid in the spec's frame: cols x rows, transposed if it grew the
+// other way round (the handedness is fixed later, normalise_orientation).
+Grid spec_grid(const GrownGrid& gg, const BoardSpec& board)
+{
+    const bool turned = gg.cols != board.cols;
+    Grid g(board.cols, board.rows);
+    for (int j = 0; j < board.rows; ++j)
+        for (int i = 0; i < board.cols; ++i) {
+            const size_t k = turned ? size_t(i) * gg.cols + j : size_t(j) * gg.cols + i;
+            if (gg.point[k] >= 0) g.set(i, j, gg.p[k]);
+        }
+    return g;
+}
+
+// Fits the corner model at a missing corner (i, j) from where its neighbours
+// along both grid lines put it (as the validation predicts it); true, with
+// `p`, only if the fit succeeds within the validation's tolerance of one of
+// those predictions. `why`: the model's reason otherwise.
+bool fit_missing(const cv::Mat& grey, const Grid& g, int i, int j, const DetectOptions& o, cv::Point2f& p,
+                 std::string& why)
+{
+    std::vector<cv::Point2f> preds = predict_on_line(g, i, j, 0);
+    const std::vector<cv::Point2f> other = predict_on_line(g, i, j, 1);
+    preds.insert(preds.end(), other.begin(), other.end());
+    if (preds.empty()) return false;
+    cv::Point2f mean(0, 0);
+    for (const cv::Point2f& q : preds) mean += q * (1.0f / float(preds.size()));
+    Grid t = g;
+    t.set(i, j, mean);
+    const double square = local_square(t, i, j);
+    const double limit = o.grid_tolerance * double(1 << line_ends(g, i, j)) * square;
+    CornerRefineOptions ro;
+    ro.half_window = std::min(o.subpix_window, int(0.4 * square));
+    ro.step_i = grid_step(t, i, j, 1, 0);
+    ro.step_j = grid_step(t, i, j, 0, 1);
+    std::vector<cv::Point2f> starts{mean};
+    starts.insert(starts.end(), preds.begin(), preds.end());
+    for (const cv::Point2f& s : starts) {
+        CornerFit fit;
+        if (!refine_corner(grey, cv::Point2d(s), ro, fit)) {
+            if (why.empty()) why = fit.reason;
+            continue;
+        }
+        double err = 1e30;
+        for (const cv::Point2f& q : preds) err = std::min(err, cv::norm(cv::Point2f(fit.p) - q));
+        if (err <= limit) {
+            p = cv::Point2f(fit.p);
+            return true;
+        }
+        if (why.empty()) why = "its fit is off its neighbours' lines";
+    }
+    return false;
+}
+
+// A grid with the board's whole extent and a few corners missing (corners
+// whose candidate failed the ring test: blur, JPEG, a foreshortened square):
+// each missing corner is looked for with the corner model where its grid
+// neighbours put it, never guessed. False with `why` (the first failure) if
+// one is not found there.
+bool complete_grid(const cv::Mat& grey, Grid& g, const DetectOptions& o, std::string& why)
+{
+    for (bool progress = true; progress && g.count() < g.cols * g.rows;) {
+        progress = false;
+        for (int j = 0; j < g.rows; ++j)
+            for (int i = 0; i < g.cols; ++i) {
+                if (g.in(i, j)) continue;
+                cv::Point2f p;
+                std::string w;
+                if (fit_missing(grey, g, i, j, o, p, w)) {
+                    g.set(i, j, p);
+                    progress = true;
+                } else if (why.empty() && !w.empty()) {
+                    why = w;
+                }
+            }
+    }
+    return g.count() == g.cols * g.rows;
+}
+
+// At most this many corners of a board are looked for by complete_grid.
+int max_missing(const BoardSpec& board) { return std::max(1, board.corner_count() / 10); }
+
 // Axcam's path (docs/detection.md): saddle candidates, grids grown by local
-// topology; exactly one complete grid of the spec's size (either way round),
-// none larger than the spec.
+// topology, a grid of the board's extent with a few corners missing
+// completed by the corner model; exactly one complete grid of the spec's size
+// (either way round), none larger than the spec.
 bool find_axcam(const cv::Mat& grey, const BoardSpec& board, const DetectOptions& o, Grid& g, std::string& reason)
 {
     cv::Mat smoothed;
     const std::vector<SaddlePoint> pts = find_saddle_points(grey, SaddleOptions{}, &smoothed);
     const std::vector<GrownGrid> grids = grow_grids(pts, smoothed);
-    const GrownGrid* found = nullptr;
     int exact = 0;
+    std::string incomplete;  // why the largest grid, of the board's extent, could not be completed
     for (const GrownGrid& gg : grids) {
         const bool upright = gg.cols == board.cols && gg.rows == board.rows;
         const bool turned = gg.cols == board.rows && gg.rows == board.cols;
@@ -273,26 +356,33 @@ bool find_axcam(const cv::Mat& grey, const BoardSpec& board, const DetectOptions
             reason = found_twice(board);
             return false;
         }
-        if ((upright || turned) && gg.complete()) {
-            if (!found) found = &gg;
-            ++exact;
+        if (!upright && !turned) continue;
+        const int missing = board.corner_count() - gg.count();
+        if (missing > max_missing(board)) continue;
+        Grid c = spec_grid(gg, board);
+        std::string why;
+        if (missing > 0 && !complete_grid(grey, c, o, why)) {
+            if (&gg == &grids[0])
+                incomplete = "; of its " + std::to_string(missing) + " missing corner(s) " +
+                             std::to_string(board.corner_count() - c.count()) +
+                             " not found where the grid's lines put them (" +
+                             (why.empty() ? "too few neighbours" : "corner model: " + why) + ")";
+            continue;
         }
+        if (!exact) g = c;
+        ++exact;
     }
     if (exact > 1 && o.reject_second_board) {
         reason = found_twice(board);
         return false;
     }
-    if (!found) {
+    if (!exact) {
         reason = grids.empty() ? not_found(board)
                                : not_found(board, "; the largest grid seen is " + std::to_string(grids[0].cols) + "x" +
                                                       std::to_string(grids[0].rows) + " with " +
-                                                      std::to_string(grids[0].count()) + " corners");
+                                                      std::to_string(grids[0].count()) + " corners" + incomplete);
         return false;
     }
-    const bool turned = found->cols != board.cols;
-    for (int j = 0; j < board.rows; ++j)
-        for (int i = 0; i < board.cols; ++i)
-            g.set(i, j, found->p[turned ? size_t(i) * found->cols + j : size_t(j) * found->cols + i]);
     return true;
 }
 

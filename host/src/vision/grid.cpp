@@ -23,7 +23,7 @@ double cross(const cv::Point2f& a, const cv::Point2f& b) { return double(a.x) * 
 //  - the line ends at c (board edge): its last step, taken from the same
 //    steps of the parallel lines (their mean, or extrapolated linearly); and
 //    quadratic extrapolation along the line.
-std::vector<cv::Point2f> predict_on_line(const Grid& g, int i, int j, int ai, int aj)
+std::vector<cv::Point2f> predict_along(const Grid& g, int i, int j, int ai, int aj)
 {
     const int bi = aj, bj = ai;
     auto has = [&](int ka, int kb) { return g.in(i + ka * ai + kb * bi, j + ka * aj + kb * bj); };
@@ -55,6 +55,16 @@ std::vector<cv::Point2f> predict_on_line(const Grid& g, int i, int j, int ai, in
 }
 
 }  // namespace
+
+std::vector<cv::Point2f> predict_on_line(const Grid& g, int i, int j, int axis)
+{
+    return predict_along(g, i, j, axis == 0, axis == 1);
+}
+
+int line_ends(const Grid& g, int i, int j)
+{
+    return int(!(g.in(i - 1, j) && g.in(i + 1, j))) + int(!(g.in(i, j - 1) && g.in(i, j + 1)));
+}
 
 double local_square(const Grid& g, int i, int j)
 {
@@ -127,9 +137,9 @@ bool validate_grid(const Grid& g, double tolerance, std::string& reason, double*
             const double square = local_square(g, i, j);
             // on the board's edge (a line ends at the corner) the prediction
             // leans on one side: twice the tolerance per such axis
-            const int ends = int(!(g.in(i - 1, j) && g.in(i + 1, j))) + int(!(g.in(i, j - 1) && g.in(i, j + 1)));
+            const int ends = line_ends(g, i, j);
             for (int axis = 0; axis < 2; ++axis) {
-                const std::vector<cv::Point2f> preds = predict_on_line(g, i, j, axis == 0, axis == 1);
+                const std::vector<cv::Point2f> preds = predict_on_line(g, i, j, axis);
                 if (preds.empty()) continue;  // too few neighbours to judge (sparse partial board)
                 double err = 1e30;
                 for (const cv::Point2f& q : preds) err = std::min(err, cv::norm(q - g.at(i, j)));

@@ -32,6 +32,17 @@ struct Grid {
 // Mean distance from (i, j) to its present 4-neighbours, px (0 if none).
 double local_square(const Grid& g, int i, int j);
 
+// Where the neighbours of (i, j) along the grid line of `axis` (0: its row,
+// 1: its column) put it, without using (i, j) itself: each prediction the
+// validation compares the corner with (the line's bending from the parallel
+// lines, interpolation or extrapolation along the line). Empty if too few
+// neighbours are present.
+std::vector<cv::Point2f> predict_on_line(const Grid& g, int i, int j, int axis);
+
+// Lines of (i, j) that end there (0, 1 or 2): a neighbour missing on that
+// axis. The validation's tolerance doubles per such line.
+int line_ends(const Grid& g, int i, int j);
+
 // cross(X step, Y step) summed over the cells with three corners present
 // (> 0: the chart seen from its front, image y down); *minority: the number
 // of cells of the other sign.
