@@ -334,18 +334,16 @@ void test_opencv_detector_kept(void**)
 
 // ---- a board with a corner the candidates miss --------------------------------
 
-// View 21 of a fisheye190-vga session (seed 4) through the hard image
-// formation (blur up to 1.5 px, noise 3, JPEG 70): 6x7 at 60 mm, wholly in
-// view; the grid grows with 41 of its 42 corners (one candidate fails the ring
-// test). Missed before ("the largest grid seen is 6x7 with 41 corners"); the
-// missing corner is now fitted by the corner model where its grid lines put it.
+// Views of fisheye190-vga sessions through the hard image
+// formation (blur up to 1.5 px, noise 3, JPEG 70), 6x7 at 60 mm, as
+// tools/detect_accuracy renders them.
 struct VgaView {
     SynthResult s;
     BoardSpec board = parse_board("checkerboard:6x7:0.06");
     Image img;
 };
 
-VgaView vga_view()
+VgaView vga_view(int seed, int view)
 {
     SynthOptions so;
     so.lens = "fisheye190-vga";
@@ -353,7 +351,7 @@ VgaView vga_view()
     so.noise_px = 0;
     so.heldout_views = 0;
     so.test_points_per_depth = 0;
-    so.seed = 4;
+    so.seed = uint64_t(seed);
     so.board_cols = 6;
     so.board_rows = 7;
     so.square_m = 0.06;
@@ -363,16 +361,17 @@ VgaView vga_view()
     ro.blur_max_sigma_px = 1.5;
     ro.noise_sigma = 3;
     ro.jpeg_quality = 70;
-    ro.seed ^= 21;
+    ro.seed ^= uint64_t(view);  // as render_session does
     const ChartRenderer renderer(chart_camera(v.s.truth.lens), v.board, 2);
-    v.img = renderer.render(v.s.truth.poses[21], ro);
+    v.img = renderer.render(v.s.truth.poses[size_t(view)], ro);
     return v;
 }
 
-void test_missing_corner_completed(void**)
+// Detects the view, whole and labelled like the truth; its largest corner
+// error, px.
+double whole_view_error(VgaView& v, int view)
 {
-    VgaView v = vga_view();
-    assert_int_equal(int(v.s.observations.views[21].corners.size()), 42);  // wholly in view
+    assert_int_equal(int(v.s.observations.views[size_t(view)].corners.size()), 42);  // wholly in view
     const cv::Mat grey(int(v.img.height), int(v.img.width), CV_8UC1, v.img.pixels.data());
     std::vector<Corner> corners;
     std::string reason;
@@ -384,11 +383,35 @@ void test_missing_corner_completed(void**)
     bool half_turn = true;
     const TruthModel truth(v.s.truth.lens);
     double worst = 0;
-    for (const CornerError& e : corner_errors(truth, v.s.truth.poses[21], v.board, corners, &half_turn))
+    for (const CornerError& e : corner_errors(truth, v.s.truth.poses[size_t(view)], v.board, corners, &half_turn))
         worst = std::max(worst, e.norm());
-    std::printf("  fisheye190-vga view 21: 42 corners, largest error %.3f px\n", worst);
     assert_false(half_turn);
+    return worst;
+}
+
+// View 21 of seed 4, wholly in view: the grid grows with 41 of its 42
+// corners (one candidate fails the ring test). Missed before ("the largest
+// grid seen is 6x7 with 41 corners"); the missing corner is now fitted by the
+// corner model where its grid lines put it.
+void test_missing_corner_completed(void**)
+{
+    VgaView v = vga_view(4, 21);
+    const double worst = whole_view_error(v, 21);
+    std::printf("  fisheye190-vga seed 4 view 21: 42 corners, largest error %.3f px\n", worst);
     assert_true(worst < 0.5);  // a wrong label would be a whole square (20+ px) off
+}
+
+// View 32 of seed 2: the corner model rejects corners (0, 0) and (0, 1) at
+// the rim (squares of 10 px, too few pixels in the window); cornerSubPix's
+// fallback moved them 3.4 and 4.0 px towards the dark surround (4.13 px off
+// the truth, inside the doubled tolerance of a board corner). Axcam's
+// detector keeps the candidate's saddle for such corners.
+void test_rejected_corner_keeps_saddle(void**)
+{
+    VgaView v = vga_view(2, 32);
+    const double worst = whole_view_error(v, 32);
+    std::printf("  fisheye190-vga seed 2 view 32: 42 corners, largest error %.3f px\n", worst);
+    assert_true(worst < 0.5);
 }
 
 // The same view with one corner genuinely hidden (a grey disc of 0.45
@@ -397,7 +420,7 @@ void test_missing_corner_completed(void**)
 // so, not completed by guessing.
 void test_hidden_corner_not_guessed(void**)
 {
-    VgaView v = vga_view();
+    VgaView v = vga_view(4, 21);
     cv::Mat grey(int(v.img.height), int(v.img.width), CV_8UC1, v.img.pixels.data());
     const Corner& c = v.s.observations.views[21].corners[15];  // corner (3, 2)
     const Corner& n = v.s.observations.views[21].corners[16];
@@ -426,6 +449,7 @@ int main(void)
         cmocka_unit_test(test_opencv_detector_kept),
         cmocka_unit_test(test_rendered_views),
         cmocka_unit_test(test_missing_corner_completed),
+        cmocka_unit_test(test_rejected_corner_keeps_saddle),
         cmocka_unit_test(test_hidden_corner_not_guessed),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);

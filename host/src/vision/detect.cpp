@@ -394,7 +394,16 @@ bool detect_checkerboard(const cv::Mat& grey, const BoardSpec& board, const Dete
                                                    : find_axcam(grey, board, o, g, reason);
     if (!ok) return false;
     grid = normalise_orientation(g, grey);
-    if (o.refine_checkerboard) refine(grey, grid, o.subpix_window, {}, board);
+    if (!o.refine_checkerboard) return true;
+    const Grid saddles = grid;
+    refine(grey, grid, o.subpix_window, {}, board);
+    // Axcam's detector: a corner the model rejects (sigma_px 0) keeps its
+    // candidate's saddle, already sub-pixel; cornerSubPix's window at a
+    // rim corner of small squares reaches the dark surround and drags it by
+    // pixels (3-4 px seen on fisheye190-vga)
+    if (o.detector == Detector::axcam)
+        for (size_t k = 0; k < grid.p.size(); ++k)
+            if (grid.sigma[k] == 0) grid.p[k] = saddles.p[k];
     return true;
 }
 
