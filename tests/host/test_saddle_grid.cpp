@@ -416,8 +416,8 @@ void test_rejected_corner_keeps_saddle(void**)
 
 // The same view with one corner genuinely hidden (a grey disc of 0.45
 // squares over it, so that no pyramid level sees its X): the grid lacks it,
-// the corner model finds no corner there, and the board is rejected saying
-// so, not completed by guessing.
+// the corner model finds no corner there, and the board is used without it:
+// the hidden corner is left out, not guessed, and the others keep their labels.
 void test_hidden_corner_not_guessed(void**)
 {
     VgaView v = vga_view(4, 21);
@@ -429,10 +429,19 @@ void test_hidden_corner_not_guessed(void**)
                cv::FILLED);
     std::vector<Corner> corners;
     std::string reason;
-    assert_false(detect_view(grey, v.board, DetectOptions{}, corners, reason));
-    std::printf("  corner (3, 2) hidden: %s\n", reason.c_str());
-    assert_true(contains(reason, "board not found"));
-    assert_true(contains(reason, "1 not found where the grid's lines put them (corner model: contrast too low)"));
+    assert_true(detect_view(grey, v.board, DetectOptions{}, corners, reason));
+    assert_int_equal(int(corners.size()), v.board.corner_count() - 1);
+    for (const Corner& k : corners) assert_false(k.X == c.X && k.Y == c.Y);  // (3, 2) is not among them
+    bool half_turn = true;
+    const std::vector<CornerError> e = corner_errors(TruthModel(v.s.truth.lens), v.s.truth.poses[21], v.board,
+                                                     corners, &half_turn);
+    double worst = 0;
+    for (const CornerError& k : e) worst = std::max(worst, k.norm());
+    std::printf("  corner (3, 2) hidden: %zu corners, largest error %.3f px%s\n", corners.size(), worst,
+                half_turn ? " (half turn)" : "");
+    assert_int_equal(int(e.size()), v.board.corner_count() - 1);
+    assert_false(half_turn);
+    assert_true(worst < 0.5);
 }
 
 }  // namespace

@@ -20,8 +20,9 @@
 // The targets: |du|, |dv| <= 0.05 px, none above 0.5 px, every target
 // found. Figures are printed, never checked: it exits 0 whatever they are.
 //
-//   detect_accuracy [--views N] [--lens NAME] [--kind checkerboard|charuco] [-v]
-// --views: views per session (default 36); -v: a line per target missed.
+//   detect_accuracy [--views N] [--seed S] [--lens NAME] [--kind checkerboard|charuco] [-v]
+// --views: views per session (default 36); --seed: the sessions' seed (1);
+// -v: a line per target missed.
 // Detection runs on all cores, one view per thread (OpenCV single-threaded).
 #include <cstdio>
 #include <cstdlib>
@@ -37,6 +38,7 @@ namespace {
 
 struct Args {
     int views = 36;
+    unsigned long long seed = 1;
     std::string lens, kind;  // empty: all
     bool verbose = false;
 };
@@ -64,9 +66,10 @@ Args parse_args(int argc, char** argv)
         const bool has_value = i + 1 < argc;
         if (s == "--views" && has_value) a.views = std::atoi(argv[++i]);
         else if (s == "--lens" && has_value) a.lens = argv[++i];
+        else if (s == "--seed" && has_value) a.seed = std::strtoull(argv[++i], nullptr, 10);
         else if (s == "--kind" && has_value) a.kind = argv[++i];
         else if (s == "-v") a.verbose = true;
-        else throw std::invalid_argument("usage: detect_accuracy [--views N] [--lens NAME] [--kind KIND] [-v]");
+        else throw std::invalid_argument("usage: detect_accuracy [--views N] [--seed S] [--lens NAME] [--kind KIND] [-v]");
     }
     if (a.views < 1) throw std::invalid_argument("--views must be >= 1");
     if (!a.kind.empty() && a.kind != "checkerboard" && a.kind != "charuco")
@@ -81,14 +84,15 @@ int main(int argc, char** argv)
     std::setvbuf(stdout, nullptr, _IOLBF, 0);
     try {
         const Args a = parse_args(argc, argv);
-        std::printf("detect_accuracy: detect_view, default options, %d views per session, seed 1\n", a.views);
+        std::printf("detect_accuracy: detect_view, default options, %d views per session, seed %llu\n", a.views, a.seed);
         std::printf("%-19s %-12s %5s %7s %6s %9s %7s %6s %6s %6s %6s %5s\n", "lens", "board", "views", "in view",
                     "target", "found", "corners", "|du|", "|dv|", "p99", "max", ">0.5");
         for (const std::string& lens : axcam::truth_lens_names()) {
             if (!a.lens.empty() && lens != a.lens) continue;
             for (const char* kind : {"checkerboard", "charuco"}) {
                 if (!a.kind.empty() && a.kind != kind) continue;
-                const axcam::DetectionCase c = axcam::detection_case(lens, kind, a.views);
+                axcam::DetectionCase c = axcam::detection_case(lens, kind, a.views);
+                c.synth.seed = a.seed;
                 report(lens, c, axcam::run_detection_trial(c), a.verbose);
             }
         }

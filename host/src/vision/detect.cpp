@@ -35,14 +35,32 @@ double sample(const cv::Mat& grey, cv::Point2f p, int half)
     return r.area() ? cv::mean(grey(r))[0] : 0;
 }
 
-// The labelling of a complete plain board is fixed up to its symmetries; pick
-// one by a rule (docs/detection.md):
+// Light minus dark over the board's cells whose four corners are present,
+// for the labelling in which the cell between corners (0,0) and (1,1) is
+// dark (cell (i, j) dark when i + j is even). Every cell votes, so a board
+// with a few corners left out is judged as well as a whole one.
+double dark_first_cell_score(const Grid& c, const cv::Mat& grey)
+{
+    double score = 0;
+    for (int j = 0; j + 1 < c.rows; ++j)
+        for (int i = 0; i + 1 < c.cols; ++i) {
+            if (!(c.in(i, j) && c.in(i + 1, j) && c.in(i, j + 1) && c.in(i + 1, j + 1))) continue;
+            const cv::Point2f centre = (c.at(i, j) + c.at(i + 1, j) + c.at(i, j + 1) + c.at(i + 1, j + 1)) * 0.25f;
+            const int half = std::max(1, int(0.15 * cv::norm(c.at(i + 1, j) - c.at(i, j))));
+            score += ((i + j) % 2 ? 1 : -1) * sample(grey, centre, half);
+        }
+    return score;
+}
+
+// The labelling of a plain board of its whole extent is fixed up to its
+// symmetries; pick one by a rule (docs/detection.md):
 //  1. handedness: the chart frame must turn like the image (X right, Y down);
 //  2. cols + rows odd (board not symmetric under a half turn): the square
 //     between corners (0,0) and (1,1) is dark, as the top-left square of a
 //     chart whose outer top-left square is black;
 //  3. otherwise (half-turn symmetric, and a quarter turn too if square): the
 //     X axis (corner (0, j) -> (cols-1, j)) points to the image's right.
+// Corners may be absent (a board completed but for a few corners).
 Grid normalise_orientation(const Grid& g, const cv::Mat& grey)
 {
     const bool mirror = orientation(g) < 0;
@@ -54,13 +72,11 @@ Grid normalise_orientation(const Grid& g, const cv::Mat& grey)
         const Grid c = transform(g, rot, mirror);
         double score;
         if (asymmetric) {
-            const cv::Point2f s00 = (c.at(0, 0) + c.at(1, 0) + c.at(0, 1) + c.at(1, 1)) * 0.25f;
-            const cv::Point2f s10 = (c.at(1, 0) + c.at(2, 0) + c.at(1, 1) + c.at(2, 1)) * 0.25f;
-            const int half = std::max(1, int(0.15 * cv::norm(c.at(1, 0) - c.at(0, 0))));
-            score = sample(grey, s10, half) - sample(grey, s00, half);
+            score = dark_first_cell_score(c, grey);
         } else {
             cv::Point2f ax(0, 0);
-            for (int j = 0; j < c.rows; ++j) ax += c.at(c.cols - 1, j) - c.at(0, j);
+            for (int j = 0; j < c.rows; ++j)
+                if (c.in(0, j) && c.in(c.cols - 1, j)) ax += c.at(c.cols - 1, j) - c.at(0, j);
             score = ax.x - 1e-6 * ax.y;  // exactly vertical: X up
         }
         if (score > best_score) {
@@ -311,9 +327,9 @@ bool fit_missing(const cv::Mat& grey, const Grid& g, int i, int j, const DetectO
 // A grid with the board's whole extent and a few corners missing (corners
 // whose candidate failed the ring test: blur, JPEG, a foreshortened square):
 // each missing corner is looked for with the corner model where its grid
-// neighbours put it, never guessed. False with `why` (the first failure) if
-// one is not found there.
-bool complete_grid(const cv::Mat& grey, Grid& g, const DetectOptions& o, std::string& why)
+// neighbours put it, never guessed. A corner not found there stays out of
+// the board; the extent alone fixes the labels.
+void complete_grid(const cv::Mat& grey, Grid& g, const DetectOptions& o)
 {
     for (bool progress = true; progress && g.count() < g.cols * g.rows;) {
         progress = false;
@@ -321,32 +337,31 @@ bool complete_grid(const cv::Mat& grey, Grid& g, const DetectOptions& o, std::st
             for (int i = 0; i < g.cols; ++i) {
                 if (g.in(i, j)) continue;
                 cv::Point2f p;
-                std::string w;
-                if (fit_missing(grey, g, i, j, o, p, w)) {
+                std::string why;
+                if (fit_missing(grey, g, i, j, o, p, why)) {
                     g.set(i, j, p);
                     progress = true;
-                } else if (why.empty() && !w.empty()) {
-                    why = w;
                 }
             }
     }
-    return g.count() == g.cols * g.rows;
 }
 
-// At most this many corners of a board are looked for by complete_grid.
+// A board of its whole extent may lack at most this many corners: corners
+// that cannot be measured (at the image's edge, the squeezed outer squares
+// of a grazing view, under a reflection) are left out; more than that and
+// the grid is not trusted to be the board.
 int max_missing(const BoardSpec& board) { return std::max(1, board.corner_count() / 10); }
 
 // Axcam's path (docs/detection.md): saddle candidates, grids grown by local
 // topology, a grid of the board's extent with a few corners missing
-// completed by the corner model; exactly one complete grid of the spec's size
-// (either way round), none larger than the spec.
+// completed by the corner model where it finds them; exactly one grid of the
+// spec's extent (either way round), none larger than the spec.
 bool find_axcam(const cv::Mat& grey, const BoardSpec& board, const DetectOptions& o, Grid& g, std::string& reason)
 {
     cv::Mat smoothed;
     const std::vector<SaddlePoint> pts = find_saddle_points(grey, SaddleOptions{}, &smoothed);
     const std::vector<GrownGrid> grids = grow_grids(pts, smoothed);
     int exact = 0;
-    std::string incomplete;  // why the largest grid, of the board's extent, could not be completed
     for (const GrownGrid& gg : grids) {
         const bool upright = gg.cols == board.cols && gg.rows == board.rows;
         const bool turned = gg.cols == board.rows && gg.rows == board.cols;
@@ -357,18 +372,9 @@ bool find_axcam(const cv::Mat& grey, const BoardSpec& board, const DetectOptions
             return false;
         }
         if (!upright && !turned) continue;
-        const int missing = board.corner_count() - gg.count();
-        if (missing > max_missing(board)) continue;
+        if (board.corner_count() - gg.count() > max_missing(board)) continue;
         Grid c = spec_grid(gg, board);
-        std::string why;
-        if (missing > 0 && !complete_grid(grey, c, o, why)) {
-            if (&gg == &grids[0])
-                incomplete = "; of its " + std::to_string(missing) + " missing corner(s) " +
-                             std::to_string(board.corner_count() - c.count()) +
-                             " not found where the grid's lines put them (" +
-                             (why.empty() ? "too few neighbours" : "corner model: " + why) + ")";
-            continue;
-        }
+        complete_grid(grey, c, o);
         if (!exact) g = c;
         ++exact;
     }
@@ -380,7 +386,7 @@ bool find_axcam(const cv::Mat& grey, const BoardSpec& board, const DetectOptions
         reason = grids.empty() ? not_found(board)
                                : not_found(board, "; the largest grid seen is " + std::to_string(grids[0].cols) + "x" +
                                                       std::to_string(grids[0].rows) + " with " +
-                                                      std::to_string(grids[0].count()) + " corners" + incomplete);
+                                                      std::to_string(grids[0].count()) + " corners");
         return false;
     }
     return true;
