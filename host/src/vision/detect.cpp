@@ -17,6 +17,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "io/image_io.hpp"
+#include "vision/charuco_labels.hpp"
 #include "vision/detect_aprilgrid.hpp"
 #include "vision/grid.hpp"
 #include "vision/grid_growth.hpp"
@@ -362,23 +363,35 @@ bool find_board_markers(const cv::Mat& grey, const cv::Ptr<cv::aruco::CharucoBoa
     return true;
 }
 
-bool detect_charuco(const cv::Mat& grey, const BoardSpec& board, const DetectOptions& o, Grid& grid,
-                    std::string& reason)
+// The markers' places on the board, in squares (charuco_labels.hpp).
+CharucoLayout charuco_layout(const cv::aruco::CharucoBoard& cb, const BoardSpec& board)
 {
-    const int dict_id = aruco_dictionary_id(board.dictionary);
-    if (dict_id < 0) throw std::invalid_argument("unknown ArUco dictionary " + board.dictionary);
-    const cv::Ptr<cv::aruco::Dictionary> dict = cv::aruco::getPredefinedDictionary(dict_id);
-    const cv::Ptr<cv::aruco::CharucoBoard> cb = cv::aruco::CharucoBoard::create(
-        board.cols + 1, board.rows + 1, float(board.square_m), float(board.marker_m), dict);
-    std::vector<std::vector<cv::Point2f>> markers;
-    std::vector<int> ids;
-    if (!find_board_markers(grey, cb, markers, ids, reason)) return false;
+    CharucoLayout l;
+    l.square.resize(cb.ids.size());
+    l.object.resize(cb.ids.size());
+    for (size_t k = 0; k < cb.ids.size(); ++k) {
+        const size_t id = size_t(cb.ids[k]);
+        cv::Point2f centre(0, 0);
+        for (const cv::Point3f& q : cb.objPoints[k]) {
+            l.object[id].push_back(cv::Point2f(q.x, q.y) * float(1 / board.square_m));
+            centre += 0.25f * l.object[id].back();
+        }
+        l.square[id] = cv::Point2i(int(std::floor(centre.x)), int(std::floor(centre.y)));
+    }
+    return l;
+}
+
+// The corners interpolateCornersCharuco puts between the read markers (each
+// needs two of its markers), by id.
+bool interpolated_corners(const cv::Mat& grey, const cv::Ptr<cv::aruco::CharucoBoard>& cb, const BoardSpec& board,
+                          const std::vector<std::vector<cv::Point2f>>& markers, const std::vector<int>& ids, Grid& g,
+                          std::string& reason)
+{
     std::vector<cv::Point2f> cc;
     std::vector<int> cids;
     // A flat image: OpenCV's own cornerSubPix of the interpolated corners then
     // leaves them where the markers' homographies put them (refine() starts there).
     cv::aruco::interpolateCornersCharuco(markers, ids, cv::Mat(grey.size(), CV_8UC1, cv::Scalar(128)), cb, cc, cids);
-    Grid g(board.cols, board.rows);
     for (size_t k = 0; k < cids.size(); ++k) {
         const int id = cids[k];
         if (id < 0 || id >= board.corner_count() || g.has[size_t(id)]) {
@@ -395,12 +408,101 @@ bool detect_charuco(const cv::Mat& grey, const BoardSpec& board, const DetectOpt
         g.p[size_t(id)] = cc[k];
         g.has[size_t(id)] = 1;
     }
+    return true;
+}
+
+// The union of the grid's corners and the markers-only ones: a corner both
+// have must be the same within half a square, and a markers-only corner must
+// not lie on another label's grid corner (a whole square off is a wrong label).
+bool merge_corners(Grid& grid, const Grid& interp, double marker_square, std::string& reason)
+{
+    const Grid labelled = grid;
+    for (int j = 0; j < grid.rows; ++j)
+        for (int i = 0; i < grid.cols; ++i) {
+            if (!interp.in(i, j)) continue;
+            const double sq = local_square(interp, i, j) > 0 ? local_square(interp, i, j) : marker_square;
+            const cv::Point2f p = interp.at(i, j);
+            for (int k = 0; k < labelled.cols * labelled.rows; ++k) {
+                if (!labelled.has[size_t(k)] || cv::norm(labelled.p[size_t(k)] - p) > 0.5 * sq) continue;
+                if (k != j * grid.cols + i) {
+                    reason = "validation: the markers and the corner grid label corner " + std::to_string(k) +
+                             " differently";
+                    return false;
+                }
+            }
+            if (labelled.in(i, j) && cv::norm(labelled.at(i, j) - p) > 0.5 * sq) {
+                reason = "validation: the markers and the corner grid put corner " +
+                         std::to_string(j * grid.cols + i) + " " +
+                         std::to_string(int(std::lround(cv::norm(labelled.at(i, j) - p)))) + " px apart";
+                return false;
+            }
+            if (!labelled.in(i, j)) grid.set(i, j, p);
+        }
+    return true;
+}
+
+// Whether (i, j) has two neighbours along a grid line through it that
+// validate_grid can judge it by.
+bool judgeable(const Grid& g, int i, int j)
+{
+    for (int a = 0; a < 2; ++a) {
+        const int di = a == 0, dj = a == 1;
+        const bool m1 = g.in(i - di, j - dj), p1 = g.in(i + di, j + dj);
+        if ((m1 && p1) || (m1 && g.in(i - 2 * di, j - 2 * dj)) || (p1 && g.in(i + 2 * di, j + 2 * dj))) return true;
+    }
+    return false;
+}
+
+// Drops the grid-only corners (not also put there by two markers) that no
+// grid line checks: a stray candidate left alone by the refinement would
+// otherwise go unjudged.
+void drop_unjudged(Grid& g, const Grid& interp)
+{
+    for (bool again = true; again;) {
+        again = false;
+        for (int j = 0; j < g.rows; ++j)
+            for (int i = 0; i < g.cols; ++i)
+                if (g.in(i, j) && !interp.in(i, j) && !judgeable(g, i, j)) {
+                    g.has[size_t(j) * g.cols + i] = 0;
+                    again = true;
+                }
+    }
+}
+
+// ChArUco (docs/detection.md): the read markers label the saddle grid
+// (charuco_labels.hpp); the corners OpenCV interpolates between markers are
+// kept where the grid does not reach; then the corner model.
+bool detect_charuco(const cv::Mat& grey, const BoardSpec& board, const DetectOptions& o, Grid& grid,
+                    std::string& reason)
+{
+    const int dict_id = aruco_dictionary_id(board.dictionary);
+    if (dict_id < 0) throw std::invalid_argument("unknown ArUco dictionary " + board.dictionary);
+    const cv::Ptr<cv::aruco::Dictionary> dict = cv::aruco::getPredefinedDictionary(dict_id);
+    const cv::Ptr<cv::aruco::CharucoBoard> cb = cv::aruco::CharucoBoard::create(
+        board.cols + 1, board.rows + 1, float(board.square_m), float(board.marker_m), dict);
+    std::vector<std::vector<cv::Point2f>> markers;
+    std::vector<int> ids;
+    if (!find_board_markers(grey, cb, markers, ids, reason)) return false;
+    Grid interp(board.cols, board.rows);
+    if (!interpolated_corners(grey, cb, board, markers, ids, interp, reason)) return false;
+    cv::Mat smoothed;
+    const std::vector<SaddlePoint> points = find_saddle_points(grey, SaddleOptions{}, &smoothed);
+    std::vector<ReadMarker> read;
+    double marker_square = 1e9;
+    for (size_t k = 0; k < ids.size(); ++k) {
+        read.push_back({ids[k], markers[k]});
+        marker_square = std::min(marker_square, cv::norm(markers[k][0] - markers[k][1]) * board.square_m / board.marker_m);
+    }
+    Grid g(board.cols, board.rows);
+    if (!label_charuco_grid(points, smoothed, board, charuco_layout(*cb, board), read, g, reason)) return false;
+    if (!merge_corners(g, interp, marker_square, reason)) return false;
     grid = g;
     if (g.count() == 0) {
         reason = "board not found (" + std::to_string(ids.size()) + " marker(s), no corner between them)";
         return false;
     }
     refine(grey, grid, o.subpix_window, markers, board);
+    drop_unjudged(grid, interp);
     return true;
 }
 
