@@ -58,6 +58,7 @@ private:
     }
     int nearest(cv::Point2f p, double radius) const;
     bool parity_ok(int i, int j, const Node& n, double square) const;
+    bool edge_ok(int i, int j, int di, int dj, const Node& a, const Node& b, int qa, int qb) const;
     bool predict(int i, int j, int di, int dj, cv::Point2f& pred) const;
     bool accept(const Node& from, int di, int dj, int q, Node& out) const;
 };
@@ -87,9 +88,28 @@ bool LabelGrower::parity_ok(int i, int j, const Node& n, double square) const
     return (i + j) % 2 == 0 ? q < 0 : q > 0;
 }
 
+// The step from corner (i, j) at a to (i + di, j + dj) at b runs along the
+// edge between a black and a white square, the black one where the labels
+// put it: sampled half the white margin to either side of its middle (the
+// markers are farther in). A candidate inside a marker is not on such an edge.
+bool LabelGrower::edge_ok(int i, int j, int di, int dj, const Node& a, const Node& b, int qa, int qb) const
+{
+    if (di < 0 || dj < 0) return edge_ok(i + di, j + dj, -di, -dj, b, a, qb, qa);
+    const cv::Point2f step = b.p - a.p;
+    cv::Point2f across = normalised(cv::Point2f(-step.y, step.x));
+    // +across towards the square of higher index: +j for a step along i, +i along j
+    if (dot(across, di ? a.ev : a.eu) < 0) across = -across;
+    const float r = float(std::max(1.0, 0.5 * margin_ * cv::norm(step)));
+    const cv::Point2f mid = 0.5f * (a.p + b.p);
+    const double edge = sample_bilinear(g_, mid + across * r) - sample_bilinear(g_, mid - across * r);
+    // the square on the + side is board square (i + 1, j + 1): black when i + j is even
+    const double contrast = std::min(pts_[size_t(qa)].contrast, pts_[size_t(qb)].contrast);
+    return ((i + j) % 2 == 0 ? -edge : edge) >= 0.3 * contrast;
+}
+
 // As grid_growth's prediction: along the line (linear, or quadratic from
 // two steps back) and across it (parallelograms with the neighbouring
-// lines), averaged.
+// lines), averaged; else along the node's frame.
 bool LabelGrower::predict(int i, int j, int di, int dj, cv::Point2f& pred) const
 {
     const Node* n = node(i, j);
@@ -108,9 +128,19 @@ bool LabelGrower::predict(int i, int j, int di, int dj, cv::Point2f& pred) const
             ++k;
         }
     }
-    if (!k) return false;
-    pred = sum * (1.0f / float(k));
-    return true;
+    if (k) {
+        pred = sum * (1.0f / float(k));
+        return true;
+    }
+    // A lone line (a marker on the board's edge gives two corners): a step
+    // along the node's frame as long as its step along the line.
+    for (int s = -1; s <= 1; s += 2)
+        if (const Node* side = node(i + s * dj, j + s * di)) {
+            const cv::Point2f dir = di ? n->eu * float(di) : n->ev * float(dj);
+            pred = n->p + dir * float(cv::norm(side->p - n->p));
+            return true;
+        }
+    return false;
 }
 
 // Candidate q as the neighbour (di, dj) of `from`: one of its edges along
@@ -132,9 +162,9 @@ bool LabelGrower::accept(const Node& from, int di, int dj, int q, Node& out) con
     if (dot(e2, other) < 0) e2 = -e2;
     if (std::acos(std::min(1.0, dot(e2, normalised(other)))) > 2 * kLineTol) return false;
     out.p = c.p;
-    const cv::Point2f along_axis = di ? e1 * float(di) : e2, across_axis = di ? e2 : e1 * float(dj);
-    out.eu = di ? along_axis : across_axis;
-    out.ev = di ? across_axis : along_axis;
+    // e1 runs along the step (from's +-eu or +-ev), e2 along from's other axis
+    out.eu = di ? e1 * float(di) : e2;
+    out.ev = di ? e2 : e1 * float(dj);
     return true;
 }
 
@@ -189,7 +219,9 @@ Labels LabelGrower::grow(const CharucoLayout& layout, const ReadMarker& m)
             const double step = cv::norm(pred - from.p);
             const int q = nearest(pred, kSearch * step);
             Node n;
-            if (q < 0 || !accept(from, d[0], d[1], q, n) || !parity_ok(ni, nj, n, step)) continue;
+            if (q < 0 || !accept(from, d[0], d[1], q, n) || !parity_ok(ni, nj, n, step) ||
+                !edge_ok(i, j, d[0], d[1], from, n, labels[size_t(id)], q))
+                continue;
             nodes_[nj * b_.cols + ni] = n;
             used_[size_t(q)] = 1;
             labels[size_t(nj * b_.cols + ni)] = q;
