@@ -412,31 +412,35 @@ bool interpolated_corners(const cv::Mat& grey, const cv::Ptr<cv::aruco::CharucoB
 }
 
 // The union of the grid's corners and the markers-only ones: a corner both
-// have must be the same within half a square, and a markers-only corner must
-// not lie on another label's grid corner (a whole square off is a wrong label).
+// have must be the same within half a square (the grid's), and a
+// markers-only corner must not lie on another label's grid corner (a whole
+// square off is a wrong label).
 bool merge_corners(Grid& grid, const Grid& interp, double marker_square, std::string& reason)
 {
     const Grid labelled = grid;
+    auto square = [&](int k) {
+        const double s = local_square(labelled, k % labelled.cols, k / labelled.cols);
+        return s > 0 ? s : marker_square;
+    };
     for (int j = 0; j < grid.rows; ++j)
         for (int i = 0; i < grid.cols; ++i) {
             if (!interp.in(i, j)) continue;
-            const double sq = local_square(interp, i, j) > 0 ? local_square(interp, i, j) : marker_square;
+            const int id = j * grid.cols + i;
             const cv::Point2f p = interp.at(i, j);
-            for (int k = 0; k < labelled.cols * labelled.rows; ++k) {
-                if (!labelled.has[size_t(k)] || cv::norm(labelled.p[size_t(k)] - p) > 0.5 * sq) continue;
-                if (k != j * grid.cols + i) {
-                    reason = "validation: the markers and the corner grid label corner " + std::to_string(k) +
-                             " differently";
-                    return false;
-                }
-            }
-            if (labelled.in(i, j) && cv::norm(labelled.at(i, j) - p) > 0.5 * sq) {
-                reason = "validation: the markers and the corner grid put corner " +
-                         std::to_string(j * grid.cols + i) + " " +
-                         std::to_string(int(std::lround(cv::norm(labelled.at(i, j) - p)))) + " px apart";
+            if (labelled.in(i, j)) {
+                const double d = cv::norm(labelled.at(i, j) - p);
+                if (d <= 0.5 * square(id)) continue;
+                reason = "validation: the markers and the corner grid put corner " + std::to_string(id) + " " +
+                         std::to_string(int(std::lround(d))) + " px apart";
                 return false;
             }
-            if (!labelled.in(i, j)) grid.set(i, j, p);
+            for (int k = 0; k < labelled.cols * labelled.rows; ++k)
+                if (labelled.has[size_t(k)] && cv::norm(labelled.p[size_t(k)] - p) <= 0.5 * square(k)) {
+                    reason = "validation: the markers put corner " + std::to_string(id) +
+                             " on the corner grid's corner " + std::to_string(k);
+                    return false;
+                }
+            grid.set(i, j, p);
         }
     return true;
 }
@@ -468,6 +472,8 @@ void drop_unjudged(Grid& g, const Grid& interp)
                 }
     }
 }
+
+constexpr double kMaxCharucoSigma = 0.09;  // px per axis, the refinement's sigma_px
 
 // ChArUco (docs/detection.md): the read markers label the saddle grid
 // (charuco_labels.hpp); the corners OpenCV interpolates between markers are
@@ -502,6 +508,12 @@ bool detect_charuco(const cv::Mat& grey, const BoardSpec& board, const DetectOpt
         return false;
     }
     refine(grey, grid, o.subpix_window, markers, board);
+    // The corner model's own uncertainty: on the rendered 752x480 190-degree
+    // views the corners it puts above 0.09 px per axis (3 % of them) hold
+    // every one that is more than 0.5 px off (docs/detection.md); a partial
+    // board does without them.
+    for (size_t k = 0; k < grid.has.size(); ++k)
+        if (grid.sigma[k] > kMaxCharucoSigma) grid.has[k] = 0;
     drop_unjudged(grid, interp);
     return true;
 }
