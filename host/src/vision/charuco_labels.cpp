@@ -40,7 +40,6 @@ public:
     {
     }
     Labels grow(const CharucoLayout& layout, const ReadMarker& m);
-    Labels seeds;  // of the last grow(): the marker's own corners
 
 private:
     const std::vector<SaddlePoint>& pts_;
@@ -204,7 +203,6 @@ Labels LabelGrower::grow(const CharucoLayout& layout, const ReadMarker& m)
         labels[size_t(j * b_.cols + i)] = q;
         queue.push_back(j * b_.cols + i);
     }
-    seeds = labels;
     static const int dirs[4][2] = {{1, 0}, {0, 1}, {-1, 0}, {0, -1}};
     while (!queue.empty()) {
         const int id = queue.front();
@@ -231,16 +229,21 @@ Labels LabelGrower::grow(const CharucoLayout& layout, const ReadMarker& m)
     return labels;
 }
 
-// Votes of marker b's own corners (its seeds) on marker a's labelling:
-// *same counts the seeds a labels alike, *other those it labels otherwise
-// (the candidate under another label, or another candidate under the label).
-void vote(const Labels& a, const Labels& seeds_b, int* same, int* other)
+// Votes of two markers' labellings on each other: *same counts the
+// candidates both label alike, *other those they label otherwise. Markers of
+// one board share most candidates under the same labels (a few may differ
+// where one grid grew astray); a misread marker, or another board's, labels
+// every shared candidate otherwise (a shift or a turn of the labels).
+void vote(const Labels& a, const Labels& b, int* same, int* other)
 {
-    for (size_t id = 0; id < seeds_b.size(); ++id) {
-        const int q = seeds_b[id];
-        if (q < 0) continue;
-        if (a[id] == q) ++*same;
-        else if (a[id] >= 0 || std::find(a.begin(), a.end(), q) != a.end()) ++*other;
+    std::map<int, int> label_a;
+    for (size_t id = 0; id < a.size(); ++id)
+        if (a[id] >= 0) label_a[a[id]] = int(id);
+    for (size_t id = 0; id < b.size(); ++id) {
+        if (b[id] < 0) continue;
+        const auto it = label_a.find(b[id]);
+        if (it == label_a.end()) continue;
+        ++(it->second == int(id) ? *same : *other);
     }
 }
 
@@ -295,52 +298,35 @@ bool label_charuco_grid(const std::vector<SaddlePoint>& points, const cv::Mat& s
 {
     grid = Grid(board.cols, board.rows);
     LabelGrower grower(points, smoothed, board);
-    std::vector<Labels> labels, seeds;
-    for (const ReadMarker& m : markers) {
-        labels.push_back(grower.grow(layout, m));
-        seeds.push_back(grower.seeds);
-    }
+    std::vector<Labels> labels;
+    for (const ReadMarker& m : markers) labels.push_back(grower.grow(layout, m));
     const int n = int(markers.size());
     std::vector<std::pair<int, int>> conflicts, links;
     for (int a = 0; a < n; ++a)
         for (int b = a + 1; b < n; ++b) {
             int same = 0, other = 0;
-            vote(labels[size_t(a)], seeds[size_t(b)], &same, &other);
-            vote(labels[size_t(b)], seeds[size_t(a)], &same, &other);
+            vote(labels[size_t(a)], labels[size_t(b)], &same, &other);
             if (other >= same && other > 0) conflicts.push_back({a, b});
-            else if (same > 0) links.push_back({a, b});
+            else if (same > 2 * other) links.push_back({a, b});
         }
-    // A marker that disagrees with more of the others than any other marker
-    // does is misread (or of another board): dropped, one at a time; when two
-    // disagree equally often there is no telling which is right.
-    std::vector<char> alive(size_t(n), 1);
-    for (;;) {
-        std::vector<int> against(size_t(n), 0);
-        for (const auto& [a, b] : conflicts)
-            if (alive[size_t(a)] && alive[size_t(b)]) ++against[size_t(a)], ++against[size_t(b)];
-        const auto worst = std::max_element(against.begin(), against.end());
-        if (*worst == 0) break;
-        if (std::count(against.begin(), against.end(), *worst) > 1 && *worst > 1) {
-            reason = "validation: markers of the board label the corner grid differently";
-            return false;
-        }
-        if (std::count(against.begin(), against.end(), *worst) > 1) {
-            // a single disagreeing pair: neither can be trusted
-            for (const auto& [a, b] : conflicts)
-                if (alive[size_t(a)] && alive[size_t(b)]) alive[size_t(a)] = alive[size_t(b)] = 0;
-            continue;
-        }
-        alive[size_t(worst - against.begin())] = 0;
-    }
     std::vector<int> parent(static_cast<size_t>(n));
     std::iota(parent.begin(), parent.end(), 0);
-    for (const auto& [a, b] : links)
-        if (alive[size_t(a)] && alive[size_t(b)]) parent[size_t(root(parent, a))] = root(parent, b);
+    for (const auto& [a, b] : links) parent[size_t(root(parent, a))] = root(parent, b);
     std::map<int, int> group_size;
-    for (int k = 0; k < n; ++k) group_size[root(parent, k)] += alive[size_t(k)];
-    // A group of two or more agreeing markers labels its grid.
+    for (int k = 0; k < n; ++k) group_size[root(parent, k)]++;
+    // A group of two or more agreeing markers labels its grid; a lone marker
+    // that disagrees with it is misread (or of another object) and is not
+    // used. Two markers that both label and disagree — two groups (another
+    // board, pieces of the board put together otherwise) or one group
+    // inconsistent in itself — leave no label to trust.
     std::vector<char> use(size_t(n), 0);
-    for (int k = 0; k < n; ++k) use[size_t(k)] = alive[size_t(k)] && group_size[root(parent, k)] >= 2;
+    for (int k = 0; k < n; ++k) use[size_t(k)] = group_size[root(parent, k)] >= 2;
+    for (const auto& [a, b] : conflicts)
+        if (use[size_t(a)] && use[size_t(b)]) {
+            reason = "validation: markers " + std::to_string(markers[size_t(a)].id) + " and " +
+                     std::to_string(markers[size_t(b)].id) + " label the corner grid differently";
+            return false;
+        }
     merge_labels(labels, use, points, grid);
     return true;
 }

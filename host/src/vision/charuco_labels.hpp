@@ -33,15 +33,20 @@ struct CharucoLayout {
     std::vector<std::vector<cv::Point2f>> object;
 };
 
-// The board's corners on the saddle grid: every read marker's four corners
-// and the grid grown from them (each corner the candidate nearest to where
-// its labelled neighbours put it, with an edge along the step and its dark
-// squares where the label puts them). Markers whose grids overlap must label
-// the shared candidates alike; the largest group of agreeing markers labels
-// the board if it has at least two markers and no other group of two or more
-// disagrees with it. Returns false with `reason` on a conflict (a second
-// board, misread markers that cannot be told apart); an empty `grid` and
-// true when no two markers agree (nothing to label by).
+// The board's corners on the saddle grid. Each read marker labels a grid of
+// its own: its square's corners (the candidates nearest to where the
+// marker's homography puts them), then the grid grown from them breadth
+// first (each corner the candidate nearest to where its labelled neighbours
+// put it, with an edge along the step, its dark squares where the label puts
+// them, and the step running along a black-white edge). Two markers agree
+// when most candidates their grids share carry the same labels, and disagree
+// when no more than half do. A group of two or more agreeing markers labels
+// its corners; a lone marker is not trusted (a misread id would label the
+// whole grid wrong). Returns false with `reason` when two markers that both
+// label disagree (another board, a board put together otherwise); a corner
+// on which the labelling markers give different candidates, or that only
+// one of them reaches, is left out. An empty `grid` (and true) when no two
+// markers agree.
 bool label_charuco_grid(const std::vector<SaddlePoint>& points, const cv::Mat& smoothed, const BoardSpec& board,
                         const CharucoLayout& layout, const std::vector<ReadMarker>& markers, Grid& grid,
                         std::string& reason);
