@@ -504,7 +504,8 @@ bool detect_charuco(const cv::Mat& grey, const BoardSpec& board, const DetectOpt
     if (!merge_corners(g, interp, marker_square, reason)) return false;
     grid = g;
     if (g.count() == 0) {
-        reason = "board not found (" + std::to_string(ids.size()) + " marker(s), no corner between them)";
+        reason = ids.size() == 1 ? "board not found (1 marker read: a corner's label needs two markers that agree)"
+                                 : "board not found (" + std::to_string(ids.size()) + " markers, no corner between them)";
         return false;
     }
     refine(grey, grid, o.subpix_window, markers, board);
