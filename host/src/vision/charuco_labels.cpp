@@ -306,7 +306,9 @@ bool label_charuco_grid(const std::vector<SaddlePoint>& points, const cv::Mat& s
         for (int b = a + 1; b < n; ++b) {
             int same = 0, other = 0;
             vote(labels[size_t(a)], labels[size_t(b)], &same, &other);
-            if (other >= same && other > 0) conflicts.push_back({a, b});
+            // one candidate labelled otherwise is a grid grown astray, not a
+            // labelling (which moves every shared candidate)
+            if (other >= same && other >= 2) conflicts.push_back({a, b});
             else if (same > 2 * other) links.push_back({a, b});
         }
     std::vector<int> parent(static_cast<size_t>(n));

@@ -411,16 +411,23 @@ bool interpolated_corners(const cv::Mat& grey, const cv::Ptr<cv::aruco::CharucoB
     return true;
 }
 
-// The union of the grid's corners and the markers-only ones: a corner both
-// have must be the same within half a square (the grid's), and a
-// markers-only corner must not lie on another label's grid corner (a whole
-// square off is a wrong label).
+// The union of the grid's corners and the markers-only ones. A corner both
+// have must be the same within half a grid step (else one of the two labels
+// is wrong: rejected); the grid's candidate is kept. A markers-only corner
+// within half a step of another label's grid corner is left out: the grid's
+// labels are confirmed by two markers' grids, while the markers'
+// homographies put corners of steep views some pixels off.
 bool merge_corners(Grid& grid, const Grid& interp, double marker_square, std::string& reason)
 {
     const Grid labelled = grid;
-    auto square = [&](int k) {
-        const double s = local_square(labelled, k % labelled.cols, k / labelled.cols);
-        return s > 0 ? s : marker_square;
+    // the shortest step to a grid neighbour: a foreshortened board's squares
+    // are short along one axis only
+    auto step = [&](int k) {
+        const int i = k % labelled.cols, j = k / labelled.cols;
+        double s = 1e300;
+        for (const auto& d : {cv::Point(1, 0), cv::Point(-1, 0), cv::Point(0, 1), cv::Point(0, -1)})
+            if (labelled.in(i + d.x, j + d.y)) s = std::min(s, cv::norm(labelled.at(i + d.x, j + d.y) - labelled.at(i, j)));
+        return s < 1e300 ? s : marker_square;
     };
     for (int j = 0; j < grid.rows; ++j)
         for (int i = 0; i < grid.cols; ++i) {
@@ -429,18 +436,15 @@ bool merge_corners(Grid& grid, const Grid& interp, double marker_square, std::st
             const cv::Point2f p = interp.at(i, j);
             if (labelled.in(i, j)) {
                 const double d = cv::norm(labelled.at(i, j) - p);
-                if (d <= 0.5 * square(id)) continue;
+                if (d <= 0.5 * step(id)) continue;
                 reason = "validation: the markers and the corner grid put corner " + std::to_string(id) + " " +
                          std::to_string(int(std::lround(d))) + " px apart";
                 return false;
             }
-            for (int k = 0; k < labelled.cols * labelled.rows; ++k)
-                if (labelled.has[size_t(k)] && cv::norm(labelled.p[size_t(k)] - p) <= 0.5 * square(k)) {
-                    reason = "validation: the markers put corner " + std::to_string(id) +
-                             " on the corner grid's corner " + std::to_string(k);
-                    return false;
-                }
-            grid.set(i, j, p);
+            bool taken = false;
+            for (int k = 0; k < labelled.cols * labelled.rows && !taken; ++k)
+                taken = labelled.has[size_t(k)] && cv::norm(labelled.p[size_t(k)] - p) <= 0.5 * step(k);
+            if (!taken) grid.set(i, j, p);
         }
     return true;
 }
