@@ -639,6 +639,31 @@ Detector parse_detector(const std::string& name)
 
 const char* to_string(Detector d) { return d == Detector::opencv ? "opencv" : "axcam"; }
 
+namespace {
+
+// The validation (grid.hpp). A partial board (ChArUco) may lose the corner
+// furthest off its grid lines and be judged again, up to one corner in 20
+// (at least one): a single corner refined onto the wrong feature then costs
+// the view one corner, not the whole view; more means the grid itself is
+// wrong, and the view is rejected. A plain board is judged once.
+bool validate_corners(Grid& grid, const BoardSpec& board, const DetectOptions& o, std::vector<Corner>& corners,
+                      std::string& reason)
+{
+    const int may_drop = board.kind == BoardSpec::Charuco ? std::max(1, grid.count() / 20) : 0;
+    const int need = std::min(o.min_corners, board.corner_count());
+    for (int dropped = 0;; ++dropped) {
+        int bad = -1;
+        if (validate_grid(grid, o.grid_tolerance, reason, nullptr, &bad)) break;
+        if (bad < 0 || dropped >= may_drop || grid.count() - 1 < need) return false;
+        grid.has[size_t(bad)] = 0;
+    }
+    reason.clear();
+    corners = to_corners(grid, board);
+    return true;
+}
+
+}  // namespace
+
 bool detect_view(const cv::Mat& grey_in, const BoardSpec& board, const DetectOptions& o, std::vector<Corner>& corners,
                  std::string& reason)
 {
@@ -671,8 +696,7 @@ bool detect_view(const cv::Mat& grey_in, const BoardSpec& board, const DetectOpt
         reason = "too few corners (" + std::to_string(corners.size()) + " < " + std::to_string(need) + ")";
         return false;
     }
-    if (!validate_grid(grid, o.grid_tolerance, reason)) return false;
-    return true;
+    return validate_corners(grid, board, o, corners, reason);
 }
 
 namespace {

@@ -118,8 +118,9 @@ Grid transform(const Grid& g, int rot, bool mirror)
     return out;
 }
 
-bool validate_grid(const Grid& g, double tolerance, std::string& reason, double* worst_out)
+bool validate_grid(const Grid& g, double tolerance, std::string& reason, double* worst_out, int* worst_corner)
 {
+    if (worst_corner) *worst_corner = -1;
     int minority = 0;
     const double turn = orientation(g, &minority);
     if (minority > 0) {
@@ -130,7 +131,7 @@ bool validate_grid(const Grid& g, double tolerance, std::string& reason, double*
         reason = "validation: chart seen mirrored (corners labelled against the chart's handedness)";
         return false;
     }
-    double worst = 0;
+    double worst = 0, worst_over = 1;  // the corner furthest over its limit is named
     for (int j = 0; j < g.rows; ++j)
         for (int i = 0; i < g.cols; ++i) {
             if (!g.in(i, j)) continue;
@@ -146,17 +147,19 @@ bool validate_grid(const Grid& g, double tolerance, std::string& reason, double*
                 const double rel = square > 0 ? err / square : 1e9;
                 const double scale = double(1 << ends);
                 worst = std::max(worst, rel / scale);
-                if (!(rel <= tolerance * scale)) {
+                if (!(rel <= tolerance * scale) && !(rel / (tolerance * scale) <= worst_over)) {
+                    worst_over = rel / (tolerance * scale);
                     char buf[200];
                     std::snprintf(buf, sizeof buf,
                                   "validation: corner (%d, %d) is %.2f px (%.2f squares) off its neighbours along "
                                   "grid %s %d",
                                   i, j, err, rel, axis == 0 ? "row" : "column", axis == 0 ? j : i);
                     reason = buf;
-                    return false;
+                    if (worst_corner) *worst_corner = j * g.cols + i;
                 }
             }
         }
+    if (worst_over > 1) return false;
     if (worst_out) *worst_out = worst;
     return true;
 }

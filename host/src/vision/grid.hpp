@@ -54,8 +54,11 @@ Grid transform(const Grid& g, int rot, bool mirror);
 // Every cell turns the same way and the right way; every corner lies where
 // its neighbours along each grid line through it put it (within `tolerance`
 // local squares; twice that where the line ends at the corner). False with
-// `reason` ("validation: ..."). *worst: the largest deviation over its limit's
-// unit (tolerance-relative, in squares / (1 or 2)).
-bool validate_grid(const Grid& g, double tolerance, std::string& reason, double* worst = nullptr);
+// `reason` ("validation: ...", naming the corner furthest over its limit).
+// *worst: the largest deviation over its limit's unit (tolerance-relative, in
+// squares / (1 or 2)); *worst_corner: that named corner's index j * cols + i
+// (-1 if the cells failed, not a corner).
+bool validate_grid(const Grid& g, double tolerance, std::string& reason, double* worst = nullptr,
+                   int* worst_corner = nullptr);
 
 }  // namespace axcam
