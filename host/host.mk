@@ -114,7 +114,8 @@ HOST_TEST_OBJ := $(patsubst %,%.o,$(HOST_TEST_BIN))
 # gate's, eval's and the outputs' paths also run there through the
 # hostile-input suite).
 SAN_HEAVY_TESTS := test_end_to_end test_rcc test_distortion_centre test_images_to_calibration test_compare \
-                   test_result_gate test_eval test_cli_outputs test_rig_accuracy
+                   test_result_gate test_eval test_cli_outputs test_rig_accuracy test_detect_accuracy \
+                   test_aprilgrid test_hard_synth
 HOST_TEST_RUN := $(if $(filter 1,$(SAN_QUICK)),$(filter-out $(addprefix %/,$(SAN_HEAVY_TESTS)),$(HOST_TEST_BIN)),$(HOST_TEST_BIN))
 
 # The tests run as parallel make jobs (make -jN), each one's output kept in
