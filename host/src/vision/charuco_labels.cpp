@@ -1,5 +1,6 @@
 // charuco_labels.cpp — see charuco_labels.hpp.
 #include "vision/charuco_labels.hpp"
+#include "vision/grid_growth.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -106,31 +107,16 @@ bool LabelGrower::edge_ok(int i, int j, int di, int dj, const Node& a, const Nod
     return ((i + j) % 2 == 0 ? -edge : edge) >= 0.3 * contrast;
 }
 
-// As grid_growth's prediction: along the line (linear, or quadratic from
-// two steps back) and across it (parallelograms with the neighbouring
-// lines), averaged; else along the node's frame.
+// As grid_growth's prediction (predict_next_corner); else, on a lone line,
+// along the node's frame.
 bool LabelGrower::predict(int i, int j, int di, int dj, cv::Point2f& pred) const
 {
+    const auto at = [this](int a, int b) -> const cv::Point2f* {
+        const Node* m = node(a, b);
+        return m ? &m->p : nullptr;
+    };
+    if (predict_next_corner(at, i, j, di, dj, pred)) return true;
     const Node* n = node(i, j);
-    cv::Point2f sum(0, 0);
-    int k = 0;
-    if (const Node* b1 = node(i - di, j - dj)) {
-        const Node* b2 = node(i - 2 * di, j - 2 * dj);
-        sum += b2 ? 3 * n->p - 3 * b1->p + b2->p : 2 * n->p - b1->p;
-        ++k;
-    }
-    for (int s = -1; s <= 1; s += 2) {
-        const Node* side = node(i + s * dj, j + s * di);
-        const Node* diag = node(i + di + s * dj, j + dj + s * di);
-        if (side && diag) {
-            sum += n->p + diag->p - side->p;
-            ++k;
-        }
-    }
-    if (k) {
-        pred = sum * (1.0f / float(k));
-        return true;
-    }
     // A lone line (a marker on the board's edge gives two corners): a step
     // along the node's frame as long as its step along the line.
     for (int s = -1; s <= 1; s += 2)

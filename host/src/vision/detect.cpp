@@ -664,6 +664,23 @@ bool validate_corners(Grid& grid, const BoardSpec& board, const DetectOptions& o
 
 }  // namespace
 
+bool corners_usable(const std::vector<Corner>& corners, const cv::Mat& grey, const BoardSpec& board,
+                    const DetectOptions& o, std::string& reason)
+{
+    for (const Corner& c : corners)
+        if (!std::isfinite(c.u) || !std::isfinite(c.v) || c.u < -0.5 || c.v < -0.5 || c.u > grey.cols - 0.5 ||
+            c.v > grey.rows - 0.5) {
+            reason = "validation: a corner outside the image";
+            return false;
+        }
+    const int need = std::min(o.min_corners, board.corner_count());
+    if (int(corners.size()) < need) {
+        reason = "too few corners (" + std::to_string(corners.size()) + " < " + std::to_string(need) + ")";
+        return false;
+    }
+    return true;
+}
+
 bool detect_view(const cv::Mat& grey_in, const BoardSpec& board, const DetectOptions& o, std::vector<Corner>& corners,
                  std::string& reason)
 {
@@ -685,17 +702,7 @@ bool detect_view(const cv::Mat& grey_in, const BoardSpec& board, const DetectOpt
         reason = "internal: grid size changed";
         return false;
     }
-    for (const Corner& c : corners)
-        if (!std::isfinite(c.u) || !std::isfinite(c.v) || c.u < -0.5 || c.v < -0.5 || c.u > grey.cols - 0.5 ||
-            c.v > grey.rows - 0.5) {
-            reason = "validation: a corner outside the image";
-            return false;
-        }
-    const int need = std::min(o.min_corners, board.corner_count());
-    if (int(corners.size()) < need) {
-        reason = "too few corners (" + std::to_string(corners.size()) + " < " + std::to_string(need) + ")";
-        return false;
-    }
+    if (!corners_usable(corners, grey, board, o, reason)) return false;
     return validate_corners(grid, board, o, corners, reason);
 }
 

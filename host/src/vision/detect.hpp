@@ -75,4 +75,10 @@ Detection detect_images(const std::vector<std::string>& paths, const BoardSpec& 
 bool detect_view(const cv::Mat& grey, const BoardSpec& board, const DetectOptions& options,
                  std::vector<Corner>& corners, std::string& reason);
 
+// The checks every board kind's corners pass before validation: finite,
+// inside the image, at least min(options.min_corners, the board's corners).
+// False with `reason`.
+bool corners_usable(const std::vector<Corner>& corners, const cv::Mat& grey, const BoardSpec& board,
+                    const DetectOptions& options, std::string& reason);
+
 }  // namespace axcam

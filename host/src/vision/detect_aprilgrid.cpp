@@ -424,18 +424,7 @@ bool detect_aprilgrid(const cv::Mat& grey, const BoardSpec& board, const DetectO
     }
     corners = tag_corners(tags, board);
     if (!validate_tags(tags, board, kTagTolerance, reason)) return false;
-    for (const Corner& c : corners)
-        if (!std::isfinite(c.u) || !std::isfinite(c.v) || c.u < -0.5 || c.v < -0.5 || c.u > grey.cols - 0.5 ||
-            c.v > grey.rows - 0.5) {
-            reason = "validation: a corner outside the image";
-            return false;
-        }
-    const int need = std::min(o.min_corners, board.corner_count());
-    if (int(corners.size()) < need) {
-        reason = "too few corners (" + std::to_string(corners.size()) + " < " + std::to_string(need) + ")";
-        return false;
-    }
-    return true;
+    return corners_usable(corners, grey, board, o, reason);
 }
 
 }  // namespace axcam

@@ -111,31 +111,14 @@ private:
     bool accept(const Node& n, cv::Point2f dir, cv::Point2f other, int q, Node& out) const;
 };
 
-// The next corner from (i, j) by (di, dj): along the line (linear, or
-// quadratic from two steps back, to follow its curvature) and across it (the
-// parallelograms with the neighbouring lines), averaged. False if nothing
-// around predicts it.
+// The next corner from (i, j) by (di, dj) (predict_next_corner).
 bool Grower::predict(int i, int j, int di, int dj, cv::Point2f& pred) const
 {
-    const Node* n = node(i, j);
-    cv::Point2f sum(0, 0);
-    int k = 0;
-    if (const Node* b1 = node(i - di, j - dj)) {
-        const Node* b2 = node(i - 2 * di, j - 2 * dj);
-        sum += b2 ? 3 * n->p - 3 * b1->p + b2->p : 2 * n->p - b1->p;
-        ++k;
-    }
-    for (int s = -1; s <= 1; s += 2) {
-        const Node* side = node(i + s * dj, j + s * di);
-        const Node* diag = node(i + di + s * dj, j + dj + s * di);
-        if (side && diag) {
-            sum += n->p + diag->p - side->p;
-            ++k;
-        }
-    }
-    if (!k) return false;
-    pred = sum * (1.0f / float(k));
-    return true;
+    const auto at = [this](int a, int b) -> const cv::Point2f* {
+        const Node* m = node(a, b);
+        return m ? &m->p : nullptr;
+    };
+    return predict_next_corner(at, i, j, di, dj, pred);
 }
 
 // The nearest candidate from n along dir, within kRayTol of it (rings of

@@ -37,4 +37,34 @@ struct GrowOptions {
 std::vector<GrownGrid> grow_grids(const std::vector<SaddlePoint>& points, const cv::Mat& smoothed,
                                   const GrowOptions& options = {});
 
+// The next corner from grown corner (i, j) by the step (di, dj): along the
+// line (linear from one step back, quadratic from two, to follow its
+// curvature) and across it (the parallelograms with the neighbouring lines),
+// averaged. at(i, j): a grown corner's position, or nullptr. False if
+// nothing around predicts it. Shared by grid_growth.cpp and
+// charuco_labels.cpp, which grow grids of different nodes.
+template <class At>
+bool predict_next_corner(const At& at, int i, int j, int di, int dj, cv::Point2f& pred)
+{
+    const cv::Point2f& n = *at(i, j);
+    cv::Point2f sum(0, 0);
+    int k = 0;
+    if (const cv::Point2f* b1 = at(i - di, j - dj)) {
+        const cv::Point2f* b2 = at(i - 2 * di, j - 2 * dj);
+        sum += b2 ? 3 * n - 3 * *b1 + *b2 : 2 * n - *b1;
+        ++k;
+    }
+    for (int s = -1; s <= 1; s += 2) {
+        const cv::Point2f* side = at(i + s * dj, j + s * di);
+        const cv::Point2f* diag = at(i + di + s * dj, j + dj + s * di);
+        if (side && diag) {
+            sum += n + *diag - *side;
+            ++k;
+        }
+    }
+    if (!k) return false;
+    pred = sum * (1.0f / float(k));
+    return true;
+}
+
 }  // namespace axcam
