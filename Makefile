@@ -104,9 +104,10 @@ include host/host.mk
 
 # ---- hostile inputs against every command that reads a file (tests/hostile/README.md);
 # with SAN=1 against the sanitizer build, where any sanitizer report fails a case.
-# SAN_QUICK=1 (CI) leaves out the rig areas, whose inputs are calibrated rigs
-# (minutes under the sanitizers; the rig tests of tests/host run there).
-HOSTILE_SAN_HEAVY := rigsynth rigcalib rigeval
+# SAN_QUICK=1 (CI) leaves out the rig areas, whose inputs are calibrated rigs,
+# and the detection areas, whose inputs are rendered sessions (minutes under
+# the sanitizers; test_detect and test_cli run the detectors there).
+HOSTILE_SAN_HEAVY := rigsynth rigcalib rigeval xcorner aprilgrid hardsynth refine
 HOSTILE_CASES := $(if $(filter 1,$(SAN_QUICK)),$(filter-out $(foreach a,$(HOSTILE_SAN_HEAVY),tests/hostile/cases/$(a).tsv tests/hostile/cases/$(a)-known.tsv),$(wildcard tests/hostile/cases/*.tsv)),)
 .PHONY: hostile-test
 hostile-test: $(AXCAM_BIN) $(EMUL_PRELOAD)

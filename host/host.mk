@@ -115,7 +115,7 @@ HOST_TEST_OBJ := $(patsubst %,%.o,$(HOST_TEST_BIN))
 # hostile-input suite).
 SAN_HEAVY_TESTS := test_end_to_end test_rcc test_distortion_centre test_images_to_calibration test_compare \
                    test_result_gate test_eval test_cli_outputs test_rig_accuracy test_detect_accuracy \
-                   test_aprilgrid test_hard_synth
+                   test_aprilgrid test_hard_synth test_saddle_grid test_charuco_grid test_corner_refine
 HOST_TEST_RUN := $(if $(filter 1,$(SAN_QUICK)),$(filter-out $(addprefix %/,$(SAN_HEAVY_TESTS)),$(HOST_TEST_BIN)),$(HOST_TEST_BIN))
 
 # The tests run as parallel make jobs (make -jN), each one's output kept in
@@ -127,7 +127,7 @@ HOST_TEST_PAR   := $(filter-out $(HOST_TEST_ALONE),$(HOST_TEST_RUN))
 
 # `.run` is never created: the test runs whenever it is asked for.
 $(BUILD)/tests/host/%.run: $(BUILD)/tests/host/% $(AXCAM_BIN) $(EMUL_PRELOAD)
-	@if $< >$<.log 2>&1; then echo "== $<"; cat $<.log; \
+	@t0=$$(date +%s); if $< >$<.log 2>&1; then echo "== $< ($$(( $$(date +%s) - t0 )) s)"; cat $<.log; \
 	 else echo "== $<"; cat $<.log; echo "FAILED: $<"; exit 1; fi
 
 host-tool-test-parallel: $(patsubst %,%.run,$(HOST_TEST_PAR))
