@@ -26,18 +26,19 @@ const char* to_string(Detector d);
 
 struct DetectOptions {
     Detector detector = Detector::axcam;
-    // cornerSubPix half-window, px; per corner it is also
-    // kept below 0.4 of the local square so the window never spans a neighbour.
+    // Sub-pixel refinement's half window, px (the corner model,
+    // corner_refine.hpp); per corner it is also kept below 0.4 of the local
+    // square so the window never spans a neighbour.
     int subpix_window = 5;
-    // Views with fewer corners are rejected (partial ChArUco boards; a plain
-    // checkerboard is only accepted whole, so this never binds below its size).
+    // Views with fewer corners are rejected (partial ChArUco and AprilGrid
+    // boards; a plain checkerboard must show its whole extent).
     int min_corners = 15;
-    // Validation: a corner may deviate from the local quadratic fitted to its
-    // grid neighbours by this fraction of the local square size (doubled per
-    // axis along which it is extrapolated: edge 2x, board corner 4x).
+    // Validation: a corner may deviate from the predictions of its
+    // neighbours along each grid line through it by this fraction of the
+    // local square size (doubled per line that ends at it; grid.hpp).
     double grid_tolerance = 0.15;
-    // Plain checkerboards: refine findChessboardCornersSB's corners with
-    // cornerSubPix too (ChArUco corners always are).
+    // Plain checkerboards: refine the detector's corners with the corner
+    // model too (ChArUco corners always are).
     bool refine_checkerboard = true;
     // Plain checkerboards: reject the image if a second board of the spec
     // shows up (Axcam's detector: among its grids, free; OpenCV's: a second
