@@ -119,10 +119,10 @@ SAN_HEAVY_TESTS := test_end_to_end test_rcc test_distortion_centre test_images_t
 HOST_TEST_RUN := $(if $(filter 1,$(SAN_QUICK)),$(filter-out $(addprefix %/,$(SAN_HEAVY_TESTS)),$(HOST_TEST_BIN)),$(HOST_TEST_BIN))
 
 # The tests run as parallel make jobs (make -jN), each one's output kept in
-# its .log and printed whole when it ends; a test that measures waiting for
-# emulated devices runs after them, alone, so a loaded machine cannot make it
-# miss a deadline.
-HOST_TEST_ALONE := $(filter %/test_capture_session,$(HOST_TEST_RUN))
+# its .log and printed whole when it ends; the tests of the emulated devices
+# (frame timestamps, waits for frames) run after them, one at a time, so a
+# loaded machine cannot make them miss a deadline.
+HOST_TEST_ALONE := $(filter %/test_fake_v4l2 %/test_capture_camera %/test_gpio %/test_capture_session,$(HOST_TEST_RUN))
 HOST_TEST_PAR   := $(filter-out $(HOST_TEST_ALONE),$(HOST_TEST_RUN))
 
 # `.run` is never created: the test runs whenever it is asked for.
