@@ -13,6 +13,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "sim/corner_truth.hpp"
+#include "sim/detection_trial.hpp"
 #include "sim/render_chart.hpp"
 #include "sim/synth.hpp"
 #include "sim/truth_lens.hpp"
@@ -345,22 +346,11 @@ struct VgaView {
 
 VgaView vga_view(int seed, int view)
 {
-    SynthOptions so;
-    so.lens = "fisheye190-vga";
-    so.views = 36;
-    so.noise_px = 0;
-    so.heldout_views = 0;
-    so.test_points_per_depth = 0;
-    so.seed = uint64_t(seed);
-    so.board_cols = 6;
-    so.board_rows = 7;
-    so.square_m = 0.06;
+    DetectionCase c = detection_case("fisheye190-vga", "checkerboard", 36);  // the detection trial's session
+    c.synth.seed = uint64_t(seed);
     VgaView v;
-    v.s = synthesize(so);
-    ChartRenderOptions ro;
-    ro.blur_max_sigma_px = 1.5;
-    ro.noise_sigma = 3;
-    ro.jpeg_quality = 70;
+    v.s = synthesize(c.synth);
+    ChartRenderOptions ro = c.formation;
     ro.seed ^= uint64_t(view);  // as render_session does
     const ChartRenderer renderer(chart_camera(v.s.truth.lens), v.board, 2);
     v.img = renderer.render(v.s.truth.poses[size_t(view)], ro);
