@@ -14,6 +14,7 @@
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "sim/detection_trial.hpp"
 #include "sim/chart_camera.hpp"
 #include "sim/corner_truth.hpp"
 #include "sim/render_chart.hpp"
@@ -45,26 +46,14 @@ struct Rendered {
 
 Rendered render_vga(const std::vector<int>& views)
 {
+    const DetectionCase c = detection_case("fisheye190-vga", "charuco", 36);  // the detection trial's session
     Rendered r;
-    SynthOptions so;
-    so.lens = "fisheye190-vga";
-    so.views = 36;
-    so.noise_px = 0;
-    so.heldout_views = 0;
-    so.test_points_per_depth = 0;
-    so.board_cols = 6;
-    so.board_rows = 7;
-    so.square_m = 0.117;
-    r.board = parse_board("charuco:6x7:0.117:0.088:DICT_4X4_50");
-    r.session = synthesize(so);
-    ChartRenderOptions ro;
-    ro.blur_max_sigma_px = 1.5;
-    ro.noise_sigma = 3;
-    ro.jpeg_quality = 70;
+    r.board = c.board;
+    r.session = synthesize(c.synth);
     const ChartRenderer renderer(chart_camera(r.session.truth.lens), r.board, 2);
     for (int v : views) {
-        ChartRenderOptions o = ro;
-        o.seed = ro.seed ^ uint64_t(v);
+        ChartRenderOptions o = c.formation;
+        o.seed = c.formation.seed ^ uint64_t(v);
         r.images.push_back(renderer.render(r.session.truth.poses[size_t(v)], o));
     }
     return r;
