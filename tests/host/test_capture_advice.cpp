@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -17,6 +18,7 @@
 #include "calib/calibrate.hpp"
 #include "calib/capture_advice.hpp"
 #include "report/eval.hpp"
+#include "report/report.hpp"
 #include "sim/synth.hpp"
 #include "sim/truth_lens.hpp"
 
@@ -168,6 +170,31 @@ void test_far_session_asks_for_close_views(void**)
     print("far session", a);
     assert_true(a.near_flag);
     assert_true(a.suggestions[0].distance == AdviceDistance::close);
+
+    // the report: advice.png, the advice in report.json and summary.txt, the flag
+    char tmpl[] = "/tmp/test_capture_advice_XXXXXX";
+    assert_non_null(mkdtemp(tmpl));
+    const std::string dir = std::string(tmpl) + "/report";
+    ReportInput ri;
+    ri.camera = &r.params;
+    ri.observations = &s.observations;
+    ri.result = &r;
+    ri.poses = r.poses;
+    const ReportResult rep = write_report(ri, dir);
+    assert_true(std::filesystem::exists(dir + "/advice.png"));
+    assert_true(rep.json["advice"]["available"].get<bool>());
+    assert_int_equal(rep.json["advice"]["suggestions"].size(), 3);
+    assert_string_equal(rep.json["advice"]["suggestions"][0]["distance"].get<std::string>().c_str(), "close");
+    assert_true(std::find(rep.flags.begin(), rep.flags.end(), "near_range_uncertainty") != rep.flags.end());
+    assert_non_null(std::strstr(rep.summary.c_str(), "add close views"));
+    // without a result: no advice, said so
+    ReportInput bare = ri;
+    bare.result = nullptr;
+    const ReportResult rep2 = write_report(bare, dir + "2");
+    assert_false(std::filesystem::exists(dir + "2/advice.png"));
+    assert_false(rep2.json["advice"]["available"].get<bool>());
+    assert_true(std::find(rep2.flags.begin(), rep2.flags.end(), "near_range_uncertainty") == rep2.flags.end());
+    std::filesystem::remove_all(tmpl);
 }
 
 // The strongest check: the advised view against a low-scored one, each taken

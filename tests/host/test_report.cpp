@@ -82,7 +82,7 @@ void test_good_session(void**)
     const std::string dir = fresh_dir("good");
     const ReportResult r = report(s.synth.observations, s.result, dir);
     for (const char* name : {"residuals.png", "residual_histogram.png", "coverage.png", "distortion.png",
-                             "viewpoint_shift.png", "views.png"}) {
+                             "viewpoint_shift.png", "views.png", "advice.png"}) {
         const std::string p = dir + "/" + name;
         const cv::Mat img = cv::imread(p, cv::IMREAD_COLOR);
         std::printf("  %s: %d x %d\n", name, img.cols, img.rows);
@@ -96,7 +96,7 @@ void test_good_session(void**)
     }
     assert_true(std::filesystem::exists(dir + "/report.json"));
     assert_true(std::filesystem::exists(dir + "/summary.txt"));
-    assert_int_equal(r.files.size(), 8);
+    assert_int_equal(r.files.size(), 9);  // advice.png: the result has a covariance
     const nlohmann::json& j = r.json;
     assert_true(std::fabs(j["rms_px"].get<double>() - s.result.rms_px) < 1e-9);
     const auto& views = j["views"];

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "io/output_set.hpp"
+#include "report/advice_figure.hpp"
 #include "report/report_data.hpp"
 #include "report/report_figures.hpp"
 #include "report/report_files.hpp"
@@ -13,7 +14,7 @@ namespace axcam {
 
 ReportResult write_report(const ReportInput& in, const std::string& dir, OutputSet& outputs)
 {
-    const ReportData d = report_data(in);
+    ReportData d = report_data(in);
     const std::string nothing = nothing_measured(d);
     if (!nothing.empty()) throw std::runtime_error("nothing could be measured: " + nothing);  // and nothing written
     ReportResult out;
@@ -27,9 +28,14 @@ ReportResult write_report(const ReportInput& in, const std::string& dir, OutputS
     draw_distortion(d, outputs, file("distortion.png"));
     draw_viewpoint_shift(d, outputs, file("viewpoint_shift.png"));
     draw_views(d, outputs, file("views.png"));
+    // capture advice (advice_figure.hpp): with a result that has a covariance
+    const ReportAdvice advice = report_advice(d);
+    if (advice.advice) draw_advice(d, *advice.advice, outputs, file("advice.png"));
+    if (const auto flag = advice_flag(advice)) d.flags.push_back(*flag);
     const std::string json_path = file("report.json"), summary_path = file("summary.txt");
     out.json = report_json(d, out.files);
-    out.summary = report_summary(d);
+    out.json["advice"] = advice_json(advice);
+    out.summary = report_summary(d) + advice_summary(advice);
     for (const Flag& f : d.flags) out.flags.push_back(f.id);
     outputs.add(json_path, out.json.dump(2) + "\n");
     outputs.add(summary_path, out.summary);

@@ -60,7 +60,8 @@ struct ReportResult {
 
 // Writes into dir (created if missing): residuals.png, residual_histogram.png,
 // coverage.png, distortion.png, viewpoint_shift.png, views.png, report.json,
-// summary.txt; all of them or, on failure, none. Throws std::invalid_argument
+// summary.txt and, with a result that has a covariance, advice.png (the
+// capture advice, advice_figure.hpp); all of them or, on failure, none. Throws std::invalid_argument
 // for missing inputs, a pose count that does not match the views, or a camera
 // whose radial functions are tables, and std::runtime_error if the camera is
 // invalid, a file cannot be written, or nothing could be measured (no
