@@ -4,7 +4,8 @@
 // is told to come close; and, the strongest check, the advised view,
 // synthesised through the true lens and added, lowers the re-calibrated
 // projection uncertainty and the true error more than a view at a place the
-// advice scores low. Also: the time for a 36-view session, bad input.
+// advice scores low. Also: the time for a 36-view session, the background
+// worker of the live capture and its display, bad input.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -17,6 +18,8 @@
 
 #include "calib/calibrate.hpp"
 #include "calib/capture_advice.hpp"
+#include "calib/live_advice.hpp"
+#include "capture/coverage.hpp"
 #include "report/eval.hpp"
 #include "report/report.hpp"
 #include "sim/synth.hpp"
@@ -251,6 +254,64 @@ void test_full_session_quick(void**)
     assert_false(a.near_flag);
 }
 
+// The live part: views handed over one by one return at once, even while a
+// calibration runs; no advice before 6 views; then the far session's flag.
+void test_background_advice(void**)
+{
+    SynthOptions o = session_options(4, 14);
+    o.min_distance_m = 1.5;
+    o.max_distance_m = 2.5;
+    const SynthResult s = synthesize(o);
+    LiveAdviceOptions lo;
+    lo.min_interval_s = 0;
+    BackgroundAdvice bg(lo);
+    LiveAdvice la;
+    double slowest = 0;
+    for (size_t j = 0; j < s.observations.views.size(); ++j) {
+        const auto t0 = std::chrono::steady_clock::now();
+        bg.add_view(0, s.observations.image_width, s.observations.image_height, s.observations.views[j].corners);
+        bg.latest(0, &la);
+        slowest = std::max(slowest, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+        if (j == 4) {
+            assert_true(bg.wait_idle(5));
+            assert_false(bg.latest(0, &la));  // 5 views: nothing yet
+            assert_int_equal(bg.calibrations(), 0);
+        }
+    }
+    assert_true(bg.wait_idle(60));
+    assert_true(bg.latest(0, &la));
+    std::printf("background advice: %d calibrations, slowest hand-over %.2f ms\n%s", bg.calibrations(),
+                1e3 * slowest, capture::format_advice(la, true).c_str());
+    assert_true(slowest < 0.005);
+    assert_int_equal(la.views, (int)s.observations.views.size());
+    assert_true(la.near_flag);
+    assert_false(la.suggestions.empty());
+    assert_non_null(std::strstr(capture::format_advice(la, false).c_str(), "add close views"));
+}
+
+// The display: the map's digits over its range, '.' outside the field.
+void test_format_advice(void**)
+{
+    LiveAdvice a;
+    a.views = 7;
+    a.uncertainty_px = 0.4567;
+    a.cells_x = 3;
+    a.cells_y = 2;
+    a.reduction = {NAN, 0.2, 0.4, 0.6, NAN, 0.3};
+    a.suggestions = {"a close view", "a far view"};
+    const std::string map = capture::format_advice(a, true);
+    std::printf("%s", map.c_str());
+    assert_non_null(std::strstr(map.c_str(), "advice (7 views): uncertainty 0.457 px"));
+    assert_non_null(std::strstr(map.c_str(), "    . 0 5\n    9 . 2\n"));
+    assert_non_null(std::strstr(map.c_str(), "next 2: a far view"));
+    assert_null(std::strstr(map.c_str(), "close views"));
+    a.near_flag = true;
+    a.near_ratio = 3.04;
+    assert_string_equal(capture::format_advice(a, false).c_str(),
+                        "advice (7 views): uncertainty 0.457 px; next: a close view; add close views (0.3 m "
+                        "uncertainty 3.0 x that at infinity)");
+}
+
 void test_bad_input(void**)
 {
     CalibrationResult r;
@@ -269,6 +330,8 @@ int main(void)
         cmocka_unit_test(test_far_session_asks_for_close_views),
         cmocka_unit_test(test_advised_view_helps_more_than_a_poor_one),
         cmocka_unit_test(test_full_session_quick),
+        cmocka_unit_test(test_background_advice),
+        cmocka_unit_test(test_format_advice),
         cmocka_unit_test(test_bad_input),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);

@@ -138,6 +138,7 @@ public:
             cameras_[size_t(f.camera)].coverage.add(f.corners);
             cameras_[size_t(f.camera)].saved.push_back(f.corners);
             cameras_of_set[f.set].push_back(f.camera);
+            hand_to_advice(f.camera, f.corners);
         }
         neighbours_ = ring_neighbours(int(cameras_.size()));
         shared_.assign(neighbours_.size(), 0);
@@ -204,6 +205,8 @@ private:
             if (process(set, r)) {
                 ++r.sets_saved;
                 show_status(true);
+            } else if (new_advice()) {
+                show_status(false);
             }
             r.enough = all_enough();
             if (r.enough && !announced_) {
@@ -311,6 +314,7 @@ private:
             cameras_[size_t(s.camera)].coverage.add(s.corners);
             cameras_[size_t(s.camera)].saved.push_back(s.corners);
             saw.push_back(s.camera);
+            hand_to_advice(s.camera, s.corners);
         }
         count_shared(saw);
         console_.message(line + "  -> saved as set " + std::to_string(number));
@@ -370,6 +374,22 @@ private:
         return true;
     }
 
+    // The capture advice (core/live_advice.hpp): saved views go to it, and a
+    // newer advice than the one shown redraws the status.
+    void hand_to_advice(int camera, const std::vector<Corner>& corners)
+    {
+        if (!o_.advice || camera < 0 || size_t(camera) >= rig_.size() || corners.empty()) return;
+        const SessionCamera c = rig_.description(size_t(camera));
+        o_.advice->add_view(camera, int(c.width), int(c.height), corners);
+    }
+    bool new_advice()
+    {
+        LiveAdvice advice;
+        for (size_t k = 0; o_.advice && k < cameras_.size(); ++k)
+            if (o_.advice->latest(int(k), &advice) && advice.views != advice_shown_[k]) return true;
+        return false;
+    }
+
     // A terminal gets the bars, redrawn in place; a log gets one line per
     // camera after each saved set.
     void show_status(bool important)
@@ -383,6 +403,12 @@ private:
             else
                 block += head + ": " + format_line(p);
             if (block.back() != '\n') block += '\n';
+            LiveAdvice advice;
+            if (o_.advice && o_.advice->latest(int(k), &advice)) {
+                block += format_advice(advice, console_.terminal());
+                if (block.back() != '\n') block += '\n';
+                advice_shown_[k] = advice.views;
+            }
         }
         if (!neighbours_.empty()) block += shared_line() + "\n";
         console_.status(block, important);
@@ -421,6 +447,7 @@ private:
     std::vector<int> shared_;             // sets saved by both cameras of each pair
     int64_t last_press_ns_ = INT64_MIN / 2;
     bool announced_ = false;
+    std::map<size_t, int> advice_shown_;  // views behind the advice last shown, per camera
     bool waiting_ = false;  // strobe: stale edges dropped, waiting for a new one
 };
 

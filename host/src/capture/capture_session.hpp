@@ -11,6 +11,7 @@
 
 #include "capture/rig.hpp"
 #include "capture/v4l2_io.hpp"
+#include "core/live_advice.hpp"
 
 namespace axcam::capture {
 
@@ -37,6 +38,9 @@ struct CaptureOptions {
     int frame_timeout_ms = 2000;    // no frame for this long: the camera is reported stalled
     double circle_radius_px = 0;    // coverage image circle; 0: min(W, H) / 2
     bool detect = true;         // false: keep every frame set (no chart check)
+    // wip-advice: the capture advice (not owned; null: none). Each saved
+    // view is handed to it; its newest advice is shown under the bars.
+    AdviceSource* advice = nullptr;
 };
 
 struct CaptureResult {

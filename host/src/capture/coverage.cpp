@@ -331,4 +331,53 @@ std::string format_line(const CoverageProgress& p)
     return buf;
 }
 
+namespace {
+
+// The regions as digits 0..9 over the map's range ('.' outside the field).
+std::string advice_map(const LiveAdvice& a)
+{
+    double lo = INFINITY, hi = -INFINITY;
+    for (double r : a.reduction)
+        if (std::isfinite(r)) lo = std::min(lo, r), hi = std::max(hi, r);
+    std::string out;
+    for (int y = 0; y < a.cells_y; ++y) {
+        out += "   ";
+        for (int x = 0; x < a.cells_x; ++x) {
+            const size_t k = size_t(y) * a.cells_x + x;
+            const double r = k < a.reduction.size() ? a.reduction[k] : NAN;
+            const int digit = !std::isfinite(r) ? -1 : hi > lo ? (int)std::lround(9 * (r - lo) / (hi - lo)) : 9;
+            out += ' ';
+            out += digit < 0 ? '.' : char('0' + digit);
+        }
+        out += '\n';
+    }
+    return out;
+}
+
+std::string near_note(const LiveAdvice& a)
+{
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "add close views (0.3 m uncertainty %.1f x that at infinity)", a.near_ratio);
+    return buf;
+}
+
+}  // namespace
+
+std::string format_advice(const LiveAdvice& a, bool map)
+{
+    char head[128];
+    std::snprintf(head, sizeof head, "advice (%d views): uncertainty %.3f px", a.views, a.uncertainty_px);
+    if (!map) {
+        std::string line = head;
+        if (!a.suggestions.empty()) line += "; next: " + a.suggestions[0];
+        if (a.near_flag) line += "; " + near_note(a);
+        return line;
+    }
+    std::string out = std::string(head) + "; where one more view helps (9 most, 0 least):\n" + advice_map(a);
+    for (size_t k = 0; k < a.suggestions.size() && k < 2; ++k)
+        out += "  next " + std::to_string(k + 1) + ": " + a.suggestions[k] + "\n";
+    if (a.near_flag) out += "  " + near_note(a) + "\n";
+    return out;
+}
+
 }  // namespace axcam::capture

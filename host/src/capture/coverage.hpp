@@ -40,6 +40,7 @@
 #include <string>
 #include <vector>
 
+#include "core/live_advice.hpp"
 #include "core/session.hpp"
 
 namespace axcam::capture {
@@ -116,5 +117,12 @@ std::string format_bars(const CoverageProgress& progress, int width = 20);
 // The same on one line, for a status line redrawn in place:
 //   "periphery 50% centre 100% tilt 35% distance 50% views 12/15"
 std::string format_line(const CoverageProgress& progress);
+
+// The capture advice (core/live_advice.hpp) for the status display. On a
+// terminal (`map`): a head line, the regions of the image as a grid of
+// digits, 9 where one more view helps most, 0 least, '.' outside the image
+// field, the next views and, when raised, "add close views". Else one line:
+//   "advice (12 views): uncertainty 0.452 px; next: a close view ...; add close views (...)"
+std::string format_advice(const LiveAdvice& advice, bool map);
 
 }  // namespace axcam::capture

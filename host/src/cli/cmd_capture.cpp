@@ -2,6 +2,7 @@
 // calibration capture session (host/src/capture/).
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 
@@ -10,6 +11,7 @@
 #include "capture/capture_session.hpp"
 #include "capture/frame_convert.hpp"
 #include "capture/v4l2_camera.hpp"
+#include "calib/live_advice.hpp"
 
 #include "cli/cli.hpp"
 
@@ -48,6 +50,10 @@ const char* const capture_help =
     "  --timeout-ms MS    a camera with no frame for this long misses the set (2000)\n"
     "  --image-circle R   image-circle radius for the coverage bars, px (min(W, H) / 2)\n"
     "  --no-detect        keep every frame set (no chart search)\n"
+    "  --no-advice        no capture advice: from 6 saved views on, each camera is re-calibrated\n"
+    "                     now and then in the background and the regions, distances and tilts\n"
+    "                     that would most reduce its projection uncertainty are shown under its\n"
+    "                     bars (and \"add close views\" when near range is much less certain)\n"
     "  --calibrate MODEL  when done, calibrate each camera: DIR/camK.axc (ocam, central, noncentral)\n"
     "  --calibrate rig[:MODEL]  when done, calibrate the cameras together as one rig (model\n"
     "                     noncentral unless given): DIR/rig/cam<k>.axc with each camera's\n"
@@ -192,13 +198,21 @@ int cmd_capture(const Args& a)
         throw std::invalid_argument("capture: --calibrate rig needs two or more cameras (--device A,B,...)");
 
     capture::install_interrupt_handler();
-    const capture::CaptureResult r = capture::run_capture(o, capture::system_io(), stderr);
+    capture::CaptureResult r;
+    {
+        // the advice's worker thread ends (after a calibration in hand) before the final calibration
+        std::unique_ptr<BackgroundAdvice> advice;
+        if (o.detect && !a.has("no-advice")) advice = std::make_unique<BackgroundAdvice>();
+        o.advice = advice.get();
+        r = capture::run_capture(o, capture::system_io(), stderr);
+        o.advice = nullptr;
+    }
     if (r.exit_code != 0 || !a.has("calibrate")) return r.exit_code;
     return rig ? calibrate_captured_rig(a, o.dir, model) : calibrate_captured_cameras(a, o, model);
 }
 
 const Command capture_command = {
-    "capture", capture_help, cmd_capture, {"list", "resume", "keep-autofocus", "stop-when-enough", "no-detect", "force"},
+    "capture", capture_help, cmd_capture, {"list", "resume", "keep-autofocus", "stop-when-enough", "no-detect", "no-advice", "force"},
     {"board", "button", "calibrate", "device", "exposure", "focus", "format", "fps", "gain", "image-circle",
      "max-attempts", "max-blur", "max-sets", "min-move", "output", "size", "strobe", "sync-ms", "timeout-ms", "trigger",
      "trigger-rate", "trigger-width"}};
