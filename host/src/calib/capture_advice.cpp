@@ -297,6 +297,7 @@ void suggest(CaptureAdvice& a, const std::vector<Candidate>& cands, Mat C, const
             const double r = rms_of(Ci, M);
             if (r < best) best = r, pick = i, best_C = std::move(Ci);
         }
+        if (!std::isfinite(best)) break;
         ViewSuggestion s = cands[pick].s;
         s.before_px = rms_of(C, M);
         s.after_px = best;
@@ -382,7 +383,8 @@ void check_input(const AdviceInput& in, const AdviceOptions& o)
     const size_t n = in.x.size();
     if (n == 0 || in.covariance.size() != n * n || !(in.noise_variance > 0) || in.width < 1 || in.height < 1 ||
         !(in.board_max[0] > in.board_min[0]) || !(in.board_max[1] > in.board_min[1]) || in.board_corners < 4 ||
-        o.cells_x < 1 || o.distances.empty())
+        o.cells_x < 1 || o.distances.empty() ||
+        !std::all_of(in.covariance.begin(), in.covariance.end(), [](double c) { return std::isfinite(c); }))
         throw std::invalid_argument("capture advice: needs a covariance, the corners' noise, a board and an image");
 }
 

@@ -105,8 +105,8 @@ CaptureAdvice capture_advice(const AdviceInput& in, const AdviceOptions& options
 // chart at this pose (chart -> camera); NaN if too little of it is seen.
 double predicted_uncertainty(const AdviceInput& in, const Pose& pose, const AdviceOptions& options = {});
 
-// "a close view (≈0.31 m) with the board near the image's upper-left edge,
-// ~80° off axis, facing the camera"
+// "a close view (~0.32 m) with the board near the image's upper-left edge,
+// ~80 deg off axis, facing the camera" (the place relative to the field's angle)
 std::string describe(const ViewSuggestion& s);
 
 }  // namespace axcam
