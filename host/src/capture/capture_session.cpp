@@ -404,7 +404,9 @@ private:
                 block += head + ": " + format_line(p);
             if (block.back() != '\n') block += '\n';
             LiveAdvice advice;
-            if (o_.advice && o_.advice->latest(int(k), &advice)) {
+            // a log gets each advice once; a terminal keeps it under the bars
+            if (o_.advice && o_.advice->latest(int(k), &advice) &&
+                (console_.terminal() || advice.views != advice_shown_[k])) {
                 block += format_advice(advice, console_.terminal());
                 if (block.back() != '\n') block += '\n';
                 advice_shown_[k] = advice.views;
