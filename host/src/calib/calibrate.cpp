@@ -107,7 +107,8 @@ private:
 class Calibrator {
 public:
     Calibrator(const Observations& obs, const CalibrationOptions& options)
-        : obs_(obs), options_(options), layout_(layout_for(options)), spatial_(options.cost == CostKind::spatial),
+        : obs_(obs), options_(options), layout_(layout_for(options)),
+          spatial_(options.cost == CostKind::spatial || options.spatial_first_stage),
           callback_({&state_})
     {
     }
@@ -127,6 +128,8 @@ private:
     // which corners and views are in the problem
     bool evaluates(size_t j, size_t i, double* reprojection_px);
     void set_active(size_t j, size_t i, bool on);
+    const double* spatial_weight(size_t j, size_t i);
+    double spatial_rounds();
     void drop_view(size_t j);
     size_t active_corners() const;
     size_t used_views() const { return (size_t)std::count(res_.view_used.begin(), res_.view_used.end(), true); }
@@ -140,13 +143,15 @@ private:
     const Observations& obs_;
     const CalibrationOptions& options_;
     IntrinsicLayout layout_;
-    const bool spatial_;
+    bool spatial_;                            // (25) in the problem; false after a spatial first stage
     int n_ = 0, block_ = 0;                   // free intrinsics, block size
     std::vector<double> x_;                   // intrinsics block
     std::vector<std::array<double, 6>> pose_; // angle-axis, translation
     SolverState state_;
     ValidRadiusCallback callback_;
     double spatial_scale_ = 1.0;
+    std::vector<std::vector<std::array<double, 4>>> weight_;  // per corner: W of SpatialCost
+    double stage_tolerance_ = 0, stage_radius_ = 0;           // > 0: a stage's own (spatial_rounds)
     double centre_[2] = {0, 0};               // distortion centre of the linear start
     std::unique_ptr<ceres::LossFunction> loss_;
     std::unique_ptr<ceres::Problem> problem_;
@@ -295,7 +300,13 @@ bool Calibrator::evaluates(size_t j, size_t i, double* reprojection_px)
 {
     const Corner& c = obs_.views[j].corners[i];
     double r[2];
-    if (spatial_ && !SpatialCost{&state_, c, spatial_scale_}(x_.data(), pose_[j].data(), r)) return false;
+    if (spatial_) {
+        const double identity[4] = {1, 0, 0, 1};
+        const double* p[2] = {x_.data(), pose_[j].data()};
+        if (!SpatialCost(&state_, c, identity, block_).Evaluate(p, r, nullptr)) return false;
+        // the projection (a solve of (11) per corner) only where its error is asked for
+        if (!reprojection_px) return std::isfinite(r[0]) && std::isfinite(r[1]);
+    }
     if (!ReprojectionCost{&state_, c, -1.0}(x_.data(), pose_[j].data(), r)) return false;
     if (!std::isfinite(r[0]) || !std::isfinite(r[1])) return false;
     if (reprojection_px) *reprojection_px = std::hypot(r[0], r[1]);
@@ -313,9 +324,57 @@ void Calibrator::set_active(size_t j, size_t i, bool on)
     }
     const Corner& c = obs_.views[j].corners[i];
     ceres::CostFunction* f =
-        spatial_ ? make_cost<6>(block_, SpatialCost{&state_, c, spatial_scale_})
+        spatial_ ? new SpatialCost(&state_, c, spatial_weight(j, i), block_)
                  : make_cost<6>(block_, ReprojectionCost{&state_, c, std::hypot(c.u - x_[0], c.v - x_[1])});
     id = problem_->AddResidualBlock(f, loss_.get(), x_.data(), pose_[j].data());
+}
+
+// Corner i of view j's weight W at the current parameters (spatial_weight,
+// chart_costs.hpp); where it cannot be had, the global px-per-metre factor.
+const double* Calibrator::spatial_weight(size_t j, size_t i)
+{
+    if (weight_.empty()) {  // sized once: the costs keep pointers into it
+        weight_.resize(obs_.views.size());
+        for (size_t k = 0; k < weight_.size(); ++k) weight_[k].resize(obs_.views[k].corners.size());
+    }
+    std::array<double, 4>& W = weight_[j][i];
+    if (!axcam::spatial_weight(&state_, obs_.views[j].corners[i], x_.data(), pose_[j].data(), block_, W.data()))
+        W = {spatial_scale_, 0, 0, spatial_scale_};
+    return W.data();
+}
+
+// The spatial cost (25), weighted: solved, then solved again with the
+// weights at its solution. With spatial_first_stage: solved to a loose
+// tolerance instead, then (24) from there.
+double Calibrator::spatial_rounds()
+{
+    const bool first_stage = options_.spatial_first_stage;
+    if (first_stage) stage_tolerance_ = 1e-6;  // the polish finishes it
+    double cost = solve(first_stage ? "spatial first stage" : "Levenberg-Marquardt, spatial cost");
+    stage_tolerance_ = 0;
+    if (!first_stage) {
+        for (size_t j = 0; j < active_.size(); ++j)
+            for (size_t i = 0; i < active_[j].size(); ++i)
+                if (active_[j][i]) spatial_weight(j, i);
+        stage_radius_ = 1e8;  // from near the minimum: Gauss-Newton steps at once
+        cost = solve("spatial cost, weights refreshed");
+        stage_radius_ = 0;
+        return cost;
+    }
+    std::vector<std::vector<bool>> was(active_.size());
+    for (size_t j = 0; j < active_.size(); ++j)
+        for (size_t i = 0; i < active_[j].size(); ++i) {
+            was[j].push_back(active_[j][i] != nullptr);
+            set_active(j, i, false);
+        }
+    spatial_ = false;
+    for (size_t j = 0; j < active_.size(); ++j)
+        for (size_t i = 0; i < active_[j].size(); ++i)
+            if (was[j][i] && evaluates(j, i, nullptr)) set_active(j, i, true);
+    stage_radius_ = 1e8;
+    cost = solve("reprojection polish");
+    stage_radius_ = 0;
+    return cost;
 }
 
 void Calibrator::drop_view(size_t j)
@@ -343,6 +402,8 @@ ceres::Solver::Options Calibrator::solver_options()
         if (res_.view_used[j]) so.linear_solver_ordering->AddElementToGroup(pose_[j].data(), 0);
     so.linear_solver_ordering->AddElementToGroup(x_.data(), 1);
     set_levenberg_marquardt(so);
+    if (stage_tolerance_ > 0) so.function_tolerance = stage_tolerance_;  // spatial first stage
+    if (stage_radius_ > 0) so.initial_trust_region_radius = stage_radius_;
     return so;
 }
 
@@ -502,7 +563,7 @@ CalibrationResult Calibrator::run()
         finish();
         return res_;
     }
-    double cost = solve("Levenberg-Marquardt");
+    double cost = spatial_ ? spatial_rounds() : solve("Levenberg-Marquardt");
     // Bring back corners that were outside the initial valid radius, drop
     // outliers; re-solve until the set of corners settles.
     const bool outliers = options_.outlier_px > 0;

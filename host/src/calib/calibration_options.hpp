@@ -60,6 +60,10 @@ struct CalibrationOptions {
     double centre[2] = {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
     bool search_centre = false;        // find it first (distortion_centre.hpp; HB's criterion)
     bool refine = true;                // false: the linear start as the result (no Levenberg-Marquardt)
+    // spatial first stage: with the reprojection cost, solve the weighted
+    // spatial cost (25) first (cheap iterations from the linear start), then
+    // polish with (24); docs/calibration.md, section 2.
+    bool spatial_first_stage = false;
 };
 
 // Throws std::invalid_argument("calibrate: ...") for options calibrate()

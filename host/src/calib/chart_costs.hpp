@@ -113,25 +113,152 @@ bool spatial_residual(const SolverState* state, const Corner& corner, double sca
     return true;
 }
 
-// (25) over (intrinsics, chart -> camera pose).
-struct SpatialCost {
-    const SolverState* state;
-    Corner corner;
-    double scale;
-
-    template <typename T>
-    bool operator()(const T* intrinsics, const T* pose, T* residual) const
-    {
-        // Into the chart frame: q = R^T (origin - t), e = R^T direction.
-        auto to_chart = [pose](const T* origin, const T* direction, T* q, T* e) {
-            const T inverse[3] = {-pose[0], -pose[1], -pose[2]};
-            const T shifted[3] = {origin[0] - pose[3], origin[1] - pose[4], origin[2] - pose[5]};
-            ceres::AngleAxisRotatePoint(inverse, shifted, q);
-            ceres::AngleAxisRotatePoint(inverse, direction, e);
-        };
-        return spatial_residual(state, corner, scale, intrinsics, to_chart, residual);
+// The ray of pixel (u, v) under the intrinsics x (layout L), in closed form:
+// the sensor's inverse (pixel_to_ideal), then the polynomials f and g; no
+// solve. ray = (g(rho), x, y, f(rho)): origin (0, 0, g), direction (x, y, f),
+// not normalised (the plane intersection does not need the norm). jac (4 x
+// L.size() row-major, or null): d ray / d x. False beyond the valid radius
+// or the homography's horizon.
+inline bool pixel_ray(const IntrinsicLayout& L, const double* x, double rho_valid, double u, double v,
+                      double ray[4], double* jac)
+{
+    const int ns = L.sensor_size(), nd = (int)L.distortion_powers.size(), n = L.size();
+    const double a1 = ns >= 4 ? x[2] : 1.0, a2 = ns >= 4 ? x[3] : 0.0;
+    const double p1 = ns == 6 ? x[4] : 0.0, p2 = ns == 6 ? x[5] : 0.0;
+    if (!(a1 != 0.0)) return false;
+    // S = [[a1, a2], [0, 1]], q = (p1 a1, p1 a2 + p2): w = 1 - q . S^-1 (du, dv) = 1 - p1 du - p2 dv
+    const double du = u - x[0], dv = v - x[1];
+    const double xs = (du - a2 * dv) / a1, ys = dv, w = 1.0 - p1 * du - p2 * dv;
+    if (!(w > 0.0)) return false;
+    const double px = xs / w, py = ys / w, rho = std::hypot(px, py);
+    if (!(rho <= rho_valid)) return false;
+    double tp[AXC_POLY_MAX_DEGREE + 1];  // t^k
+    tp[0] = 1.0;
+    for (int k = 1; k <= AXC_POLY_MAX_DEGREE; ++k) tp[k] = tp[k - 1] * (rho / L.rho_ref);
+    double f = 0, g = 0, df = 0, dg = 0;  // and d/drho
+    const double* c = x + ns;
+    for (int i = 0; i < nd; ++i) {
+        const int k = L.distortion_powers[i];
+        f += c[i] * tp[k];
+        if (k > 0) df += k * c[i] * tp[k - 1] / L.rho_ref;
     }
+    for (size_t i = 0; i < L.shift_powers.size(); ++i) {
+        const int k = L.shift_powers[i];
+        g += c[nd + i] * tp[k];
+        if (k > 0) dg += k * c[nd + i] * tp[k - 1] / L.rho_ref;
+    }
+    ray[0] = g, ray[1] = px, ray[2] = py, ray[3] = f;
+    if (!jac) return true;
+    std::fill(jac, jac + 4 * n, 0.0);
+    // the sensor's columns: d(xs, ys, w) / d(c1, c2, a1, a2, p1, p2)
+    const double dxs[6] = {-1.0 / a1, a2 / a1, -xs / a1, -dv / a1, 0, 0}, dys[6] = {0, -1.0, 0, 0, 0, 0};
+    const double dw[6] = {p1, p2, 0, 0, -du, -dv};
+    for (int s = 0; s < ns; ++s) {
+        const double dx = (dxs[s] - px * dw[s]) / w, dy = (dys[s] - py * dw[s]) / w;
+        const double drho = rho > 0 ? (px * dx + py * dy) / rho : 0.0;  // f', g' vanish at 0
+        jac[s] = dg * drho, jac[n + s] = dx, jac[2 * n + s] = dy, jac[3 * n + s] = df * drho;
+    }
+    for (int i = 0; i < nd; ++i) jac[3 * n + ns + i] = tp[L.distortion_powers[i]];
+    for (size_t i = 0; i < L.shift_powers.size(); ++i) jac[ns + nd + i] = tp[L.shift_powers[i]];
+    return true;
+}
+
+// The ray (origin (0, 0, ray[0]), direction ray[1..3], camera frame) meets
+// the chart plane of pose (chart -> camera) at Q; r = Q - (X, Y). In the
+// chart frame q = R^T (origin - t), e = R^T direction, Q = q + lambda e with
+// lambda = -q_z / e_z > 0.
+template <typename T>
+bool meet_chart(const T* pose, const T* ray, double X, double Y, T r[2])
+{
+    const T inverse[3] = {-pose[0], -pose[1], -pose[2]};
+    const T origin[3] = {-pose[3], -pose[4], ray[0] - pose[5]};
+    T q[3], e[3];
+    ceres::AngleAxisRotatePoint(inverse, origin, q);
+    ceres::AngleAxisRotatePoint(inverse, ray + 1, e);
+    const double norm = std::sqrt(scalar(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]));
+    if (!(std::fabs(scalar(e[2])) > 1e-12 * norm)) return false;  // ray parallel to the chart
+    const T lambda = -q[2] / e[2];
+    if (!(scalar(lambda) > 0.0)) return false;                    // chart behind the ray
+    r[0] = q[0] + lambda * e[0] - X;
+    r[1] = q[1] + lambda * e[1] - Y;
+    return true;
+}
+
+// (25) over (intrinsics, chart -> camera pose), weighted: residual W (Q - X)
+// with W a fixed 2x2 (row-major; the caller keeps it, and may refresh it
+// between solves: spatial_weight). Derivatives: the ray's in closed form
+// (pixel_ray), the pose's and the intersection's by a Jet of 10 (pose, ray),
+// chained; no Jet over the whole intrinsics block.
+class SpatialCost : public ceres::CostFunction {
+public:
+    SpatialCost(const SolverState* state, const Corner& corner, const double* weight, int block_size)
+        : state_(state), corner_(corner), weight_(weight)
+    {
+        set_num_residuals(2);
+        mutable_parameter_block_sizes()->assign({block_size, 6});
+    }
+
+    bool Evaluate(double const* const* p, double* residual, double** jacobians) const override
+    {
+        const int n = state_->layout->size(), block = parameter_block_sizes()[0];
+        double ray[4], dray[4 * kMaxIntrinsics];
+        const bool intrinsics_jac = jacobians && jacobians[0];
+        if (!pixel_ray(*state_->layout, p[0], state_->rho_valid, corner_.u, corner_.v, ray,
+                       intrinsics_jac ? dray : nullptr))
+            return false;
+        const double* W = weight_;
+        if (!jacobians) {
+            double r[2];
+            if (!meet_chart(p[1], ray, corner_.X, corner_.Y, r)) return false;
+            residual[0] = W[0] * r[0] + W[1] * r[1];
+            residual[1] = W[2] * r[0] + W[3] * r[1];
+            return true;
+        }
+        using Jet = ceres::Jet<double, 10>;
+        Jet pose[6], ray_j[4], r[2];
+        for (int i = 0; i < 6; ++i) pose[i] = Jet(p[1][i], i);
+        for (int i = 0; i < 4; ++i) ray_j[i] = Jet(ray[i], 6 + i);
+        if (!meet_chart(pose, ray_j, corner_.X, corner_.Y, r)) return false;
+        for (int k = 0; k < 2; ++k) {
+            const Jet wr = W[2 * k] * r[0] + W[2 * k + 1] * r[1];
+            residual[k] = wr.a;
+            if (jacobians[1])
+                for (int i = 0; i < 6; ++i) jacobians[1][6 * k + i] = wr.v[i];
+            if (!intrinsics_jac) continue;
+            double* row = jacobians[0] + (size_t)block * k;
+            for (int i = 0; i < block; ++i)
+                row[i] = i < n ? wr.v[6] * dray[i] + wr.v[7] * dray[n + i] + wr.v[8] * dray[2 * n + i] +
+                                     wr.v[9] * dray[3 * n + i]
+                               : 0.0;
+        }
+        return true;
+    }
+
+private:
+    const SolverState* state_;
+    Corner corner_;
+    const double* weight_;
 };
+
+// The weight that makes the spatial residual the first-order pixel error:
+// Q depends on the pixel only through (u - c1, v - c2), so dQ/d(u, v) =
+// -dQ/dc, and W = (dQ/dc)^-1 maps Q - X to (projected - detected) pixel to
+// first order, as (24) measures it. False where (25) cannot be evaluated or
+// dQ/dc is singular.
+inline bool spatial_weight(const SolverState* state, const Corner& corner, const double* intrinsics,
+                           const double* pose, int block_size, double W[4])
+{
+    const double identity[4] = {1, 0, 0, 1};
+    const SpatialCost cost(state, corner, identity, block_size);
+    double r[2], J0[2 * kMaxIntrinsics], J1[12];
+    double* jacobians[2] = {J0, J1};
+    const double* p[2] = {intrinsics, pose};
+    if (!cost.Evaluate(p, r, jacobians)) return false;
+    const double a = J0[0], b = J0[1], c = J0[block_size], d = J0[block_size + 1], det = a * d - b * c;
+    if (!(std::fabs(det) > 1e-300) || !std::isfinite(det)) return false;
+    W[0] = d / det, W[1] = -b / det, W[2] = -c / det, W[3] = a / det;
+    return true;
+}
 
 // The spatial residuals' px-per-metre factor: the median over the used
 // views' corners of 1/d of (13), the corner's distance from `centre` (px)
