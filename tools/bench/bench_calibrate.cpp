@@ -28,23 +28,33 @@
 // "<=88" columns: points within 88 deg incidence (what OpenCV can represent),
 // "all": every point (Axcam only; from axcam::evaluate).
 //
+// Then the spatial cost (25) against the reprojection cost (24) on the same
+// session (bench_spatial_cost): the time of one residual's evaluation with its
+// Jacobian (every used corner, at the reprojection fit, one thread, best of
+// kReps), the whole calibrate() with each cost and with the spatial first
+// stage (best of kReps, interleaved), and the accuracy of each (true corners
+// at true poses, held-out views with re-fitted poses; axcam::evaluate).
+//
 // Timings are printed, never checked: the program exits 0 whatever they are.
 #include <opencv2/core.hpp>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/calib3d.hpp>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <memory>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "axcam.h"
 #include "calib/calibrate.hpp"
+#include "calib/chart_costs.hpp"
 #include "report/eval.hpp"
 #include "core/session.hpp"
 #include "sim/synth.hpp"
@@ -433,6 +443,102 @@ void print_table(const AxcamRun& a, const OpenCvRun& c)
                 a.inf_all.count + a.inf_all.failed);
 }
 
+// Seconds per residual evaluation (value and Jacobians) of the costs made by
+// make(corner, j) over every used corner, at intrinsics x and poses; best of kReps.
+template <typename Make>
+double seconds_per_residual(const axcam::Observations& obs, const axcam::CalibrationResult& r, std::vector<double>& x,
+                            const std::vector<std::array<double, 6>>& poses, const Make& make)
+{
+    std::vector<std::unique_ptr<ceres::CostFunction>> costs;
+    std::vector<size_t> view;
+    for (size_t j = 0; j < obs.views.size(); ++j)
+        if (r.view_used[j])
+            for (const axcam::Corner& c : obs.views[j].corners) {
+                costs.emplace_back(make(c));
+                view.push_back(j);
+            }
+    std::vector<double> J0(2 * x.size()), J1(12);
+    double best = 1e300, res[2];
+    for (int rep = 0; rep < kReps; ++rep) {
+        const auto t0 = Clock::now();
+        for (size_t k = 0; k < costs.size(); ++k) {
+            const double* p[2] = {x.data(), poses[view[k]].data()};
+            double* J[2] = {J0.data(), J1.data()};
+            costs[k]->Evaluate(p, res, J);
+        }
+        best = std::min(best, seconds_since(t0) / (double)costs.size());
+    }
+    return best;
+}
+
+// The per-residual time of (24) and (25), at the reprojection fit r.
+void residual_times(const axcam::Observations& obs, const axcam::CalibrationResult& r, double& reprojection_s,
+                    double& spatial_s)
+{
+    const axcam::IntrinsicLayout layout = r.layout;
+    const int block = axcam::block_size_for(layout.size());
+    std::vector<double> x(block, 0.0);
+    std::copy(r.parameter_values.begin(), r.parameter_values.end(), x.begin());
+    axcam::SolverState state;
+    state.layout = &layout;
+    state.intrinsics = x.data();
+    state.rho_limit = 2 * layout.rho_ref;
+    state.update();
+    std::vector<std::array<double, 6>> poses(obs.views.size());
+    for (size_t j = 0; j < obs.views.size(); ++j) {
+        ceres::RotationMatrixToAngleAxis(ceres::RowMajorAdapter3x3((const double*)r.poses[j].R.data()),
+                                         poses[j].data());
+        std::copy(r.poses[j].t.begin(), r.poses[j].t.end(), poses[j].begin() + 3);
+    }
+    static const double identity[4] = {1, 0, 0, 1};
+    reprojection_s = seconds_per_residual(obs, r, x, poses, [&](const axcam::Corner& c) {
+        return axcam::make_cost<6>(block, axcam::ReprojectionCost{&state, c, std::hypot(c.u - x[0], c.v - x[1])});
+    });
+    spatial_s = seconds_per_residual(obs, r, x, poses, [&](const axcam::Corner& c) {
+        return new axcam::SpatialCost(&state, c, identity, block);
+    });
+}
+
+// (25) against (24) on the session s: per-residual and whole-solve times, accuracy.
+void bench_spatial_cost(const axcam::SynthResult& s)
+{
+    const axcam::Observations& obs = s.observations;
+    const char* names[3] = {"reprojection (24)", "spatial (25)", "spatial first stage"};
+    axcam::CalibrationResult fit[3];
+    double best[3] = {1e300, 1e300, 1e300};
+    for (int rep = 0; rep < kReps; ++rep)
+        for (int k = 0; k < 3; ++k) {
+            axcam::CalibrationOptions o;
+            o.cost = k == 1 ? axcam::CostKind::spatial : axcam::CostKind::reprojection;
+            o.spatial_first_stage = k == 2;
+            try {
+                fit[k] = axcam::calibrate(obs, o);
+            } catch (const std::exception& e) {
+                std::printf("spatial cost bench: %s: %s\n", names[k], e.what());
+                return;
+            }
+            best[k] = std::min(best[k], fit[k].seconds);
+        }
+    double reprojection_s = 0, spatial_s = 0;
+    residual_times(obs, fit[0], reprojection_s, spatial_s);
+    std::printf("\nSpatial cost (25) vs reprojection cost (24), same session, defaults (noncentral 6+2, "
+                "homography), %d Ceres thread(s)\n",
+                std::max(1, (int)std::thread::hardware_concurrency()));
+    std::printf("per residual with Jacobians (1 thread): (24) %.3f us, (25) %.3f us, ratio (24)/(25) %.2f\n",
+                reprojection_s * 1e6, spatial_s * 1e6, reprojection_s / spatial_s);
+    std::printf("%-22s %-10s %-8s %-10s %-12s %-18s %-18s\n", "cost", "time (s)", "ratio", "iterations", "RMS (px)",
+                "true corners", "held-out views");
+    for (int k = 0; k < 3; ++k) {
+        const axcam::Evaluation e = axcam::evaluate(fit[k].params, s.truth, obs, fit[k].poses, &fit[k].view_used);
+        std::printf("%-22s %-10.3f %-8.2f %-10d %-12.4f %-18s %-18s\n", names[k], best[k], best[k] / best[0],
+                    fit[k].iterations, fit[k].rms_px, cell(from_eval(e.true_pose_px)).c_str(),
+                    cell(from_eval(e.heldout_refit_px)).c_str());
+    }
+    std::printf("(time: calibrate(), best of %d; ratio to (24); true corners at true poses and held-out views "
+                "(poses re-fitted) mean / max px against the true lens)\n",
+                kReps);
+}
+
 }  // namespace
 
 int main()
@@ -465,5 +571,6 @@ int main()
     run_opencv(s, theta, c);
     print_runs(s, a, c);
     print_table(a, c);
+    bench_spatial_cost(s);
     return 0;
 }
