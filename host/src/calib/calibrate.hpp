@@ -9,8 +9,9 @@
 //      names (help, error texts, report.json) follow from it;
 //   2. its IntrinsicLayout in layout_for() (calibrate.cpp): sensor kind, the
 //      powers of f and g (core/model_math.hpp; at most kMaxIntrinsics);
-//   3. the cost functors (ReprojectionCost, SpatialCost in calibrate.cpp), if
-//      IntrinsicLayout::unpack does not already give its Intrinsics;
+//   3. the cost functors (ReprojectionCost, and pixel_ray's closed-form ray
+//      for SpatialCost, in chart_costs.hpp), if IntrinsicLayout::unpack does
+//      not already give its Intrinsics;
 //   4. the command line: calibrate_help (cli/cmd_calibrate.cpp), the default
 //      rows of --compare (compare.cpp) if it is worth comparing;
 //   5. tests: tests/host/test_calibrate.cpp, test_end_to_end.cpp, test_cli.cpp;
