@@ -89,43 +89,66 @@ struct JetSpatial {
     }
 };
 
-// Largest |closed form - automatic| over the values and both Jacobians, relative
-// to each entry's scale, for every corner of the used views.
+// Largest |closed form - automatic| of corner c at pose over the values and
+// both Jacobians, relative to each entry's scale; -1 if neither evaluates.
+double jacobian_difference(const FitState& f, const Corner& c, const double* pose)
+{
+    const double identity[4] = {1, 0, 0, 1};
+    SpatialCost closed(&f.state, c, identity, f.block);
+    std::unique_ptr<ceres::CostFunction> jet(make_cost<6>(f.block, JetSpatial{&f.state, c}));
+    const double* p[2] = {f.x.data(), pose};
+    std::vector<double> a0(2 * f.block), a1(12), b0(2 * f.block), b1(12);
+    double ra[2], rb[2];
+    double* ja[2] = {a0.data(), a1.data()};
+    double* jb[2] = {b0.data(), b1.data()};
+    const bool ok_a = closed.Evaluate(p, ra, ja), ok_b = jet->Evaluate(p, rb, jb);
+    assert_int_equal(ok_a, ok_b);
+    if (!ok_a) return -1;
+    double worst = 0;
+    for (int k = 0; k < 2; ++k) worst = std::max(worst, std::fabs(ra[k] - rb[k]) / 1e-3);  // m, vs 1 mm
+    for (int pass = 0; pass < 2; ++pass) {
+        const std::vector<double>& A = pass ? a1 : a0;
+        const std::vector<double>& B = pass ? b1 : b0;
+        const int cols = pass ? 6 : f.block;
+        for (int col = 0; col < cols; ++col) {
+            const double scale = std::max({std::fabs(B[col]), std::fabs(B[cols + col]), 1e-12});
+            for (int k = 0; k < 2; ++k) worst = std::max(worst, std::fabs(A[k * cols + col] - B[k * cols + col]) / scale);
+        }
+    }
+    return worst;
+}
+
+// jacobian_difference over every corner of the used views, and over a chart
+// facing the camera at rotations of 0, 1e-5 and 1e-3 rad (the small-angle
+// series of the rotation's derivative).
 double largest_jacobian_difference(const SynthResult& s, const CalibrationOptions& o)
 {
     const CalibrationResult r = calibrate(s.observations, o);
     FitState f(r);
-    const double identity[4] = {1, 0, 0, 1};
     double worst = 0;
     size_t compared = 0;
     for (size_t j = 0; j < s.observations.views.size(); ++j) {
         if (!r.view_used[j]) continue;
         for (const Corner& c : s.observations.views[j].corners) {
-            SpatialCost closed(&f.state, c, identity, f.block);
-            std::unique_ptr<ceres::CostFunction> jet(make_cost<6>(f.block, JetSpatial{&f.state, c}));
-            const double* p[2] = {f.x.data(), f.pose[j].data()};
-            std::vector<double> a0(2 * f.block), a1(12), b0(2 * f.block), b1(12);
-            double ra[2], rb[2];
-            double* ja[2] = {a0.data(), a1.data()};
-            double* jb[2] = {b0.data(), b1.data()};
-            const bool ok_a = closed.Evaluate(p, ra, ja), ok_b = jet->Evaluate(p, rb, jb);
-            assert_int_equal(ok_a, ok_b);
-            if (!ok_a) continue;
-            ++compared;
-            for (int k = 0; k < 2; ++k) worst = std::max(worst, std::fabs(ra[k] - rb[k]) / 1e-3);  // m, vs 1 mm
-            for (int pass = 0; pass < 2; ++pass) {
-                const std::vector<double>& A = pass ? a1 : a0;
-                const std::vector<double>& B = pass ? b1 : b0;
-                const int cols = pass ? 6 : f.block;
-                for (int col = 0; col < cols; ++col) {
-                    const double scale = std::max({std::fabs(B[col]), std::fabs(B[cols + col]), 1e-12});
-                    for (int k = 0; k < 2; ++k)
-                        worst = std::max(worst, std::fabs(A[k * cols + col] - B[k * cols + col]) / scale);
-                }
-            }
+            const double d = jacobian_difference(f, c, f.pose[j].data());
+            if (d >= 0) ++compared;
+            worst = std::max(worst, d);
         }
     }
     assert_true(compared > 1000);
+    const Intrinsics<double> m = f.layout.unpack(f.x.data(), f.state.rho_valid);
+    for (double angle : {0.0, 1e-5, 1e-3}) {
+        const double pose[6] = {angle, -2 * angle, 0.5 * angle, -0.1, -0.05, 0.4};
+        Corner c;
+        c.X = 0.12, c.Y = 0.08;
+        double P[3], uv[2];
+        chart_to_camera(pose, c.X, c.Y, P);
+        assert_true(project_point(m, P, uv));
+        c.u = uv[0] + 0.4, c.v = uv[1] - 0.3;
+        const double d = jacobian_difference(f, c, pose);
+        assert_true(d >= 0);
+        worst = std::max(worst, d);
+    }
     return worst;
 }
 

@@ -184,6 +184,64 @@ bool meet_chart(const T* pose, const T* ray, double X, double Y, T r[2])
     return true;
 }
 
+// meet_chart with its derivatives in closed form: dr/dpose (2 x 6) and
+// dr/dray (2 x 4), row-major. With B = R^T (the chart's axes in the camera
+// frame as rows), a = B (origin - t), b = B direction, M = [I | -b_xy / b_z]:
+// dr = M (da + lambda db); the rotation enters as d(B v)/domega = [B v]x
+// J_l(-omega) at v = P - t, B v = (Q, 0), J_l the left Jacobian of SO(3).
+inline bool meet_chart_jacobian(const double* pose, const double* ray, double X, double Y, double r[2],
+                                double dpose[12], double dray[8])
+{
+    const double minus[3] = {-pose[0], -pose[1], -pose[2]};
+    double B[9];
+    ceres::AngleAxisToRotationMatrix(minus, ceres::RowMajorAdapter3x3(B));
+    const double o[3] = {-pose[3], -pose[4], ray[0] - pose[5]}, *d = ray + 1;
+    double a[3], b[3];
+    for (int i = 0; i < 3; ++i) {
+        a[i] = B[3 * i] * o[0] + B[3 * i + 1] * o[1] + B[3 * i + 2] * o[2];
+        b[i] = B[3 * i] * d[0] + B[3 * i + 1] * d[1] + B[3 * i + 2] * d[2];
+    }
+    const double norm = std::sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
+    if (!(std::fabs(b[2]) > 1e-12 * norm)) return false;  // ray parallel to the chart
+    const double lambda = -a[2] / b[2];
+    if (!(lambda > 0.0)) return false;                    // chart behind the ray
+    const double Q[2] = {a[0] + lambda * b[0], a[1] + lambda * b[1]};
+    r[0] = Q[0] - X;
+    r[1] = Q[1] - Y;
+    // MB = M B (2 x 3): how a change of the camera-frame point moves Q
+    const double m[2] = {-b[0] / b[2], -b[1] / b[2]};
+    double MB[6];
+    for (int k = 0; k < 2; ++k)
+        for (int c = 0; c < 3; ++c) MB[3 * k + c] = B[3 * k + c] + m[k] * B[6 + c];
+    // J_l(phi), phi = -omega: I + (1 - cos)/th^2 [phi]x + (th - sin)/th^3 [phi]x^2
+    const double th2 = minus[0] * minus[0] + minus[1] * minus[1] + minus[2] * minus[2], th = std::sqrt(th2);
+    const double half = std::sin(0.5 * th);
+    const double c1 = th > 1e-4 ? 2 * half * half / th2 : 0.5 - th2 / 24;
+    const double c2 = th > 1e-4 ? (th - std::sin(th)) / (th2 * th) : 1.0 / 6 - th2 / 120;
+    const double* f = minus;
+    const double K[9] = {0, -f[2], f[1], f[2], 0, -f[0], -f[1], f[0], 0};
+    double Jl[9];
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) {
+            double K2 = 0;
+            for (int k = 0; k < 3; ++k) K2 += K[3 * i + k] * K[3 * k + j];
+            Jl[3 * i + j] = (i == j) + c1 * K[3 * i + j] + c2 * K2;
+        }
+    // [Bv]x with Bv = (Q0, Q1, 0); M [Bv]x (2 x 3), then times J_l
+    const double S[9] = {0, 0, Q[1], 0, 0, -Q[0], -Q[1], Q[0], 0};
+    for (int k = 0; k < 2; ++k) {
+        double MS[3];  // row k of M [Bv]x, M's row k = (e_k, m_k)
+        for (int c = 0; c < 3; ++c) MS[c] = S[3 * k + c] + m[k] * S[6 + c];
+        for (int c = 0; c < 3; ++c) {
+            dpose[6 * k + c] = MS[0] * Jl[c] + MS[1] * Jl[3 + c] + MS[2] * Jl[6 + c];
+            dpose[6 * k + 3 + c] = -MB[3 * k + c];
+            dray[4 * k + 1 + c] = lambda * MB[3 * k + c];
+        }
+        dray[4 * k] = MB[3 * k + 2];  // the origin moves along the camera's z
+    }
+    return true;
+}
+
 // (25) over (intrinsics, chart -> camera pose), weighted: residual W (Q - X)
 // with W a fixed 2x2 (row-major; the caller keeps it, and may refresh it
 // between solves: spatial_weight). Derivatives: the ray's in closed form
@@ -214,21 +272,20 @@ public:
             residual[1] = W[2] * r[0] + W[3] * r[1];
             return true;
         }
-        using Jet = ceres::Jet<double, 10>;
-        Jet pose[6], ray_j[4], r[2];
-        for (int i = 0; i < 6; ++i) pose[i] = Jet(p[1][i], i);
-        for (int i = 0; i < 4; ++i) ray_j[i] = Jet(ray[i], 6 + i);
-        if (!meet_chart(pose, ray_j, corner_.X, corner_.Y, r)) return false;
+        double r[2], dr_pose[12], dr_ray[8];
+        if (!meet_chart_jacobian(p[1], ray, corner_.X, corner_.Y, r, dr_pose, dr_ray)) return false;
         for (int k = 0; k < 2; ++k) {
-            const Jet wr = W[2 * k] * r[0] + W[2 * k + 1] * r[1];
-            residual[k] = wr.a;
+            residual[k] = W[2 * k] * r[0] + W[2 * k + 1] * r[1];
             if (jacobians[1])
-                for (int i = 0; i < 6; ++i) jacobians[1][6 * k + i] = wr.v[i];
+                for (int i = 0; i < 6; ++i)
+                    jacobians[1][6 * k + i] = W[2 * k] * dr_pose[i] + W[2 * k + 1] * dr_pose[6 + i];
             if (!intrinsics_jac) continue;
+            double wray[4];  // d(W r)_k / d ray
+            for (int i = 0; i < 4; ++i) wray[i] = W[2 * k] * dr_ray[i] + W[2 * k + 1] * dr_ray[4 + i];
             double* row = jacobians[0] + (size_t)block * k;
             for (int i = 0; i < block; ++i)
-                row[i] = i < n ? wr.v[6] * dray[i] + wr.v[7] * dray[n + i] + wr.v[8] * dray[2 * n + i] +
-                                     wr.v[9] * dray[3 * n + i]
+                row[i] = i < n ? wray[0] * dray[i] + wray[1] * dray[n + i] + wray[2] * dray[2 * n + i] +
+                                     wray[3] * dray[3 * n + i]
                                : 0.0;
         }
         return true;
