@@ -195,7 +195,7 @@ void test_weight_is_the_pixel_error(void**)
             if (!project_point(m, P, uv)) continue;
             c.u = uv[0] + delta[0];
             c.v = uv[1] + delta[1];
-            double W[4], res[2];
+            double W[4], res[2] = {0, 0};
             assert_true(spatial_weight(&f.state, c, f.x.data(), f.pose[j].data(), f.block, W));
             const double* p[2] = {f.x.data(), f.pose[j].data()};
             assert_true(SpatialCost(&f.state, c, W, f.block).Evaluate(p, res, nullptr));

@@ -241,8 +241,8 @@ void Calibrator::start_from(const LinearInit& init)
     state_.update();
 }
 
-// Spatial residuals in px-equivalents: the median px per metre, 1/d of (13),
-// over the corners of the views the init used.
+// The global px per metre, 1/d of (13), over the corners of the views the
+// init used: the spatial weight's stand-in where it cannot be had.
 double Calibrator::spatial_scale(const std::vector<bool>& view_used, const double centre[2]) const
 {
     return axcam::spatial_scale(obs_, view_used, centre, [&](size_t j, const Corner& c, double P[3]) {

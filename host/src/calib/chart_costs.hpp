@@ -91,10 +91,12 @@ struct ReprojectionCost {
     }
 };
 
-// (25): the detected pixel's ray meets the chart plane at (X', Y'); residual
-// scale * (X' - X, Y' - Y), scale a fixed px-per-metre factor (docs).
-// to_chart(origin, direction, q, e) carries the ray from the camera frame
-// into the chart frame (q the origin, e the direction).
+// The rig's (25) (rig_calibration.cpp; the single camera's is SpatialCost
+// below): the detected pixel's unit ray meets the chart plane at (X', Y');
+// residual scale * (X' - X, Y' - Y), scale a fixed px-per-metre factor
+// (spatial_scale), derivatives by Jets. to_chart(origin, direction, q, e)
+// carries the ray from the camera frame into the chart frame (q the origin,
+// e the direction).
 template <typename T, typename ToChart>
 bool spatial_residual(const SolverState* state, const Corner& corner, double scale, const T* intrinsics,
                       const ToChart& to_chart, T* residual)
@@ -164,33 +166,14 @@ inline bool pixel_ray(const IntrinsicLayout& L, const double* x, double rho_vali
 }
 
 // The ray (origin (0, 0, ray[0]), direction ray[1..3], camera frame) meets
-// the chart plane of pose (chart -> camera) at Q; r = Q - (X, Y). In the
-// chart frame q = R^T (origin - t), e = R^T direction, Q = q + lambda e with
-// lambda = -q_z / e_z > 0.
-template <typename T>
-bool meet_chart(const T* pose, const T* ray, double X, double Y, T r[2])
-{
-    const T inverse[3] = {-pose[0], -pose[1], -pose[2]};
-    const T origin[3] = {-pose[3], -pose[4], ray[0] - pose[5]};
-    T q[3], e[3];
-    ceres::AngleAxisRotatePoint(inverse, origin, q);
-    ceres::AngleAxisRotatePoint(inverse, ray + 1, e);
-    const double norm = std::sqrt(scalar(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]));
-    if (!(std::fabs(scalar(e[2])) > 1e-12 * norm)) return false;  // ray parallel to the chart
-    const T lambda = -q[2] / e[2];
-    if (!(scalar(lambda) > 0.0)) return false;                    // chart behind the ray
-    r[0] = q[0] + lambda * e[0] - X;
-    r[1] = q[1] + lambda * e[1] - Y;
-    return true;
-}
-
-// meet_chart with its derivatives in closed form: dr/dpose (2 x 6) and
-// dr/dray (2 x 4), row-major. With B = R^T (the chart's axes in the camera
-// frame as rows), a = B (origin - t), b = B direction, M = [I | -b_xy / b_z]:
+// the chart plane of pose (chart -> camera) at Q; r = Q - (X, Y). With
+// B = R^T, a = B (origin - t), b = B direction: Q = a + lambda b, lambda =
+// -a_z / b_z > 0. If dpose is given, the derivatives in closed form too:
+// dr/dpose (2 x 6) and dr/dray (2 x 4), row-major. With M = [I | -b_xy / b_z],
 // dr = M (da + lambda db); the rotation enters as d(B v)/domega = [B v]x
 // J_l(-omega) at v = P - t, B v = (Q, 0), J_l the left Jacobian of SO(3).
-inline bool meet_chart_jacobian(const double* pose, const double* ray, double X, double Y, double r[2],
-                                double dpose[12], double dray[8])
+inline bool meet_chart(const double* pose, const double* ray, double X, double Y, double r[2],
+                       double* dpose = nullptr, double* dray = nullptr)
 {
     const double minus[3] = {-pose[0], -pose[1], -pose[2]};
     double B[9];
@@ -208,6 +191,7 @@ inline bool meet_chart_jacobian(const double* pose, const double* ray, double X,
     const double Q[2] = {a[0] + lambda * b[0], a[1] + lambda * b[1]};
     r[0] = Q[0] - X;
     r[1] = Q[1] - Y;
+    if (!dpose) return true;
     // MB = M B (2 x 3): how a change of the camera-frame point moves Q
     const double m[2] = {-b[0] / b[2], -b[1] / b[2]};
     double MB[6];
@@ -244,9 +228,8 @@ inline bool meet_chart_jacobian(const double* pose, const double* ray, double X,
 
 // (25) over (intrinsics, chart -> camera pose), weighted: residual W (Q - X)
 // with W a fixed 2x2 (row-major; the caller keeps it, and may refresh it
-// between solves: spatial_weight). Derivatives: the ray's in closed form
-// (pixel_ray), the pose's and the intersection's by a Jet of 10 (pose, ray),
-// chained; no Jet over the whole intrinsics block.
+// between solves: spatial_weight). Derivatives in closed form: the ray's
+// (pixel_ray) chained with the intersection's (meet_chart); no Jets.
 class SpatialCost : public ceres::CostFunction {
 public:
     SpatialCost(const SolverState* state, const Corner& corner, const double* weight, int block_size)
@@ -273,7 +256,7 @@ public:
             return true;
         }
         double r[2], dr_pose[12], dr_ray[8];
-        if (!meet_chart_jacobian(p[1], ray, corner_.X, corner_.Y, r, dr_pose, dr_ray)) return false;
+        if (!meet_chart(p[1], ray, corner_.X, corner_.Y, r, dr_pose, dr_ray)) return false;
         for (int k = 0; k < 2; ++k) {
             residual[k] = W[2 * k] * r[0] + W[2 * k + 1] * r[1];
             if (jacobians[1])
@@ -317,7 +300,8 @@ inline bool spatial_weight(const SolverState* state, const Corner& corner, const
     return true;
 }
 
-// The spatial residuals' px-per-metre factor: the median over the used
+// The rig's spatial residuals' px-per-metre factor (the single camera's
+// stand-in where spatial_weight fails): the median over the used
 // views' corners of 1/d of (13), the corner's distance from `centre` (px)
 // over its lateral distance from the axis (m). to_camera(j, corner, P) puts
 // a corner of view j into the camera frame.
