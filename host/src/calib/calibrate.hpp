@@ -47,6 +47,11 @@ struct CalibrationResult {
     std::vector<std::string> warnings;
     double linear_centre[2] = {0, 0};  // the distortion centre the linear start used, px
     double centre_search_seconds = 0;  // search_centre: time of the search
+    // robust by default
+    // Per view, per corner: true where the corner was left out of the final
+    // solve as a gross error (drop_gross_errors or outlier_px); empty rows
+    // (or all false) where nothing was dropped.
+    std::vector<std::vector<bool>> corner_dropped;
 };
 
 // Throws std::invalid_argument for bad options and std::runtime_error for

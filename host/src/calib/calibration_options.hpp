@@ -60,6 +60,11 @@ struct CalibrationOptions {
     double centre[2] = {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
     bool search_centre = false;        // find it first (distortion_centre.hpp; HB's criterion)
     bool refine = true;                // false: the linear start as the result (no Levenberg-Marquardt)
+    // robust by default
+    // Drop gross corner errors found by a robust scale estimate of the
+    // residuals, iterated (docs/calibration.md, "Gross errors"); ignored when
+    // outlier_px > 0 (the fixed threshold wins).
+    bool drop_gross_errors = true;
 };
 
 // Throws std::invalid_argument("calibrate: ...") for options calibrate()
