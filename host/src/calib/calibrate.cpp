@@ -16,6 +16,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <thread>
@@ -25,6 +26,7 @@
 
 #include "calib/chart_costs.hpp"
 #include "calib/distortion_centre.hpp"
+#include "calib/gross_errors.hpp"
 #include "calib/hb_calibration.hpp"
 #include "calib/linear_init.hpp"
 #include "calib/rcc_calibration.hpp"
@@ -133,7 +135,8 @@ private:
     // the solves and the result
     ceres::Solver::Options solver_options();
     double solve(const char* what);
-    int select_corners(bool outliers);
+    double drop_limit();
+    int select_corners();
     void covariance(double final_cost);
     void finish();
 
@@ -151,7 +154,8 @@ private:
     std::unique_ptr<ceres::LossFunction> loss_;
     std::unique_ptr<ceres::Problem> problem_;
     std::vector<std::vector<ceres::ResidualBlockId>> active_;  // per corner; null: not in the problem
-    size_t rejected_ = 0;                     // corners beyond outlier_px at the last selection
+    size_t rejected_ = 0;                     // corners dropped at the last selection
+    bool gross_off_ = false;                  // the robust selection gave up: too many above it
     CalibrationResult res_;
 };
 
@@ -367,25 +371,64 @@ double Calibrator::solve(const char* what)
     return summary.final_cost;
 }
 
-// After a solve: every corner of a used view that can be evaluated (and, with
-// outlier rejection, reprojects within outlier_px) is in the problem, the
-// others are not. Returns how many corners changed.
-int Calibrator::select_corners(bool outliers)
+// The residual above which a corner is dropped: outlier_px if given; else,
+// with drop_gross_errors, k sigma of the residuals at the current fit
+// (gross_errors.hpp, over every corner of the used views that can be
+// evaluated, those already dropped included, so the scale does not shrink
+// round by round); infinity for none. More corners above it than can be gross
+// errors switch the selection off for the rest of the run, with a warning.
+double Calibrator::drop_limit()
 {
+    const double none = std::numeric_limits<double>::infinity();
+    if (options_.outlier_px > 0) return res_.dropped_above_px = options_.outlier_px;
+    if (!options_.drop_gross_errors || gross_off_) return none;
+    std::vector<double> norms;
+    for (size_t j = 0; j < pose_.size(); ++j)
+        for (size_t i = 0; res_.view_used[j] && i < active_[j].size(); ++i) {
+            double e = 0;
+            if (evaluates(j, i, &e)) norms.push_back(e);
+        }
+    const GrossErrorRule rule;
+    const GrossErrorThreshold t = gross_error_threshold(norms, rule);
+    res_.residual_sigma_px = t.sigma_px;
+    res_.dropped_above_px = t.threshold_px;
+    if (!t.too_many) return t.threshold_px;
+    gross_off_ = true;
+    res_.dropped_above_px = 0;
+    res_.warnings.push_back(std::to_string(t.above) + " of " + std::to_string(norms.size()) +
+                            " corners have a residual above " + fmt("%.2f", t.threshold_px) + " px (" +
+                            fmt("%g", rule.k_sigma) + " sigma, sigma " + fmt("%.3f", t.sigma_px) +
+                            " px): more than " + fmt("%g", 100 * rule.max_fraction) +
+                            " % cannot all be gross errors (a model too simple for the lens, or wrong "
+                            "corners); none dropped (--outliers PX drops them anyway)");
+    return none;
+}
+
+// After a solve: every corner of a used view that can be evaluated and
+// reprojects within drop_limit() is in the problem, the others are not.
+// Returns how many corners changed.
+int Calibrator::select_corners()
+{
+    const double limit = drop_limit();
     int changed = 0;
     size_t rejected = 0;
+    res_.corner_dropped.assign(pose_.size(), {});
     for (size_t j = 0; j < pose_.size(); ++j) {
+        res_.corner_dropped[j].assign(active_[j].size(), false);
         if (!res_.view_used[j]) continue;
         std::vector<bool> want(active_[j].size());
         size_t kept = 0;
         for (size_t i = 0; i < want.size(); ++i) {
             double e = 0;
-            want[i] = evaluates(j, i, &e) && !(outliers && e > options_.outlier_px);
-            if (outliers && !want[i]) ++rejected;
+            const bool evaluated = evaluates(j, i, &e);
+            res_.corner_dropped[j][i] = evaluated && e > limit;
+            want[i] = evaluated && !res_.corner_dropped[j][i];
+            rejected += res_.corner_dropped[j][i];
             kept += want[i];
         }
         if (kept < 4) {
             drop_view(j);
+            res_.corner_dropped[j].assign(active_[j].size(), false);
             res_.warnings.push_back("view '" + obs_.views[j].name + "' dropped: fewer than 4 usable corners");
             ++changed;
             continue;
@@ -397,7 +440,7 @@ int Calibrator::select_corners(bool outliers)
         }
     }
     if (used_views() < 3) throw std::runtime_error("calibrate: fewer than 3 usable views left");
-    if (outliers) rejected_ = rejected;
+    rejected_ = rejected;
     return changed;
 }
 
@@ -504,10 +547,11 @@ CalibrationResult Calibrator::run()
     }
     double cost = solve("Levenberg-Marquardt");
     // Bring back corners that were outside the initial valid radius, drop
-    // outliers; re-solve until the set of corners settles.
+    // gross errors (or those above outlier_px); re-solve until the set of
+    // corners settles.
     const bool outliers = options_.outlier_px > 0;
-    for (int round = 0; round < 5 && select_corners(outliers) > 0; ++round)
-        cost = solve(outliers ? "re-solve without outliers" : "re-solve with every corner");
+    for (int round = 0; round < 8 && select_corners() > 0; ++round)
+        cost = solve(rejected_ ? "re-solve without gross errors" : "re-solve with every corner");
     if (outliers)
         res_.warnings.push_back(std::to_string(rejected_) + " corners with reprojection error above " +
                                 fmt("%g", options_.outlier_px) + " px left out");

@@ -52,6 +52,10 @@ struct CalibrationResult {
     // solve as a gross error (drop_gross_errors or outlier_px); empty rows
     // (or all false) where nothing was dropped.
     std::vector<std::vector<bool>> corner_dropped;
+    // The threshold they were dropped above (px; 0: no gross-error selection
+    // ran) and, for the robust default, the residuals' robust sigma it was
+    // derived from (0 for a fixed outlier_px).
+    double dropped_above_px = 0, residual_sigma_px = 0;
 };
 
 // Throws std::invalid_argument for bad options and std::runtime_error for

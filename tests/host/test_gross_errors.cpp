@@ -1,0 +1,172 @@
+// test_gross_errors.cpp — gross corner errors found and dropped by default
+// (calib/gross_errors.hpp, Calibrator::select_corners): corrupted synthetic
+// sessions against their clean originals, judged by the truth.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <random>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "calib/calibrate.hpp"
+#include "calib/gross_errors.hpp"
+#include "io/json_io.hpp"
+#include "report/eval.hpp"
+#include "sim/synth.hpp"
+#include "support/run_axcam.hpp"
+
+// CMocka last: its macros (fail, ...) clash with the C++ library.
+#include <cstdarg>
+#include <cstddef>
+#include <csetjmp>
+#include <cstdint>
+extern "C" {
+#include <cmocka.h>
+}
+#include "support/host_asserts.hpp"
+#include "support/temp_dir.hpp"
+
+using namespace axcam;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+using CornerSet = std::set<std::pair<size_t, size_t>>;  // (view, corner)
+
+SynthResult session(const char* lens, uint64_t seed, double noise_px = 0.3)
+{
+    SynthOptions o;
+    o.lens = lens;
+    o.views = 36;
+    o.noise_px = noise_px;
+    o.seed = seed;
+    return synthesize(o);
+}
+
+size_t corner_count(const Observations& obs)
+{
+    size_t n = 0;
+    for (const View& v : obs.views) n += v.corners.size();
+    return n;
+}
+
+// fraction of the corners, drawn without repeats, each moved by `move`.
+template <typename Move>
+CornerSet corrupt(Observations& obs, double fraction, uint64_t seed, Move move)
+{
+    std::vector<std::pair<size_t, size_t>> all;
+    for (size_t j = 0; j < obs.views.size(); ++j)
+        for (size_t i = 0; i < obs.views[j].corners.size(); ++i) all.push_back({j, i});
+    std::mt19937_64 rng(seed);
+    std::shuffle(all.begin(), all.end(), rng);
+    const size_t n = (size_t)std::lround(fraction * (double)all.size());
+    CornerSet moved;
+    for (size_t k = 0; k < n && k < all.size(); ++k)
+        if (move(obs.views[all[k].first], all[k].second, rng)) moved.insert(all[k]);
+    return moved;
+}
+
+// Moved by 5-20 px in a random direction.
+bool random_move(View& v, size_t i, std::mt19937_64& rng)
+{
+    std::uniform_real_distribution<double> length(5, 20), angle(0, 2 * kPi);
+    const double d = length(rng), a = angle(rng);
+    v.corners[i].u += d * std::cos(a);
+    v.corners[i].v += d * std::sin(a);
+    return true;
+}
+
+CornerSet dropped_set(const CalibrationResult& r)
+{
+    CornerSet s;
+    for (size_t j = 0; j < r.corner_dropped.size(); ++j)
+        for (size_t i = 0; i < r.corner_dropped[j].size(); ++i)
+            if (r.corner_dropped[j][i]) s.insert({j, i});
+    return s;
+}
+
+struct Fit {
+    CalibrationResult result;
+    Evaluation eval;
+};
+
+// Judged on the clean observations' chart points, so that clean and
+// corrupted fits are measured on the same true corners.
+Fit fit(const Observations& obs, const SynthResult& clean, const CalibrationOptions& o, const char* label)
+{
+    Fit f{calibrate(obs, o), {}};
+    f.eval = evaluate(f.result.params, clean.truth, clean.observations, f.result.poses);
+    std::printf("  %-28s rms %.3f px, true corners %.3f / %.3f px, directions <= 85 deg %.3f / %.3f px, "
+                "%zu dropped (> %.2f px, sigma %.3f px)\n",
+                label, f.result.rms_px, f.eval.true_pose_px.mean, f.eval.true_pose_px.max,
+                f.eval.directions_85deg_px.mean, f.eval.directions_85deg_px.max, dropped_set(f.result).size(),
+                f.result.dropped_above_px, f.result.residual_sigma_px);
+    return f;
+}
+
+void within(const char* what, double value, double reference, double factor)
+{
+    std::printf("    %-34s %.4f vs %.4f (%.3fx)\n", what, value, reference, value / reference);
+    if (!(value <= factor * reference)) fail_msg("%s: %.4f exceeds %.2f x %.4f", what, value, factor, reference);
+}
+
+// The kernel: Rayleigh sigma of exact Rayleigh quantiles, the floor, the cap.
+void test_threshold_kernel(void**)
+{
+    std::vector<double> norms;
+    for (int k = 1; k < 1000; ++k) norms.push_back(0.3 * std::sqrt(-2 * std::log(1 - k / 1000.0)));
+    assert_near(rayleigh_sigma(norms), 0.3, 1e-3);
+    GrossErrorThreshold t = gross_error_threshold(norms);
+    assert_near(t.threshold_px, 1.5, 5e-3);
+    assert_int_equal(t.above, 0);
+    for (int k = 0; k < 40; ++k) norms.push_back(10);  // 4 %: gross errors
+    t = gross_error_threshold(norms);
+    assert_int_equal(t.above, 40);
+    assert_false(t.too_many);
+    for (int k = 0; k < 20; ++k) norms.push_back(10);  // 5.7 %: too many
+    assert_true(gross_error_threshold(norms).too_many);
+    assert_near(gross_error_threshold({1e-9, 2e-9, 3e-9}).threshold_px, 0.5, 0);  // the floor
+}
+
+// (a) 2 % of the corners moved by 5-20 px: the default fit is as good as the
+// clean session's, and what it dropped is what was moved.
+void test_random_gross_errors(void**)
+{
+    const SynthResult clean = session("fisheye185", 1);
+    Observations bad = clean.observations;
+    const CornerSet moved = corrupt(bad, 0.02, 7, random_move);
+    std::printf("  fisheye185 seed 1: %zu corners, %zu moved by 5-20 px\n", corner_count(bad), moved.size());
+    const CalibrationOptions def;
+    CalibrationOptions plain;
+    plain.drop_gross_errors = false;
+    const Fit c = fit(clean.observations, clean, def, "clean, default");
+    const Fit p = fit(bad, clean, plain, "corrupted, --outliers none");
+    const Fit d = fit(bad, clean, def, "corrupted, default");
+    within("true corners mean (px)", d.eval.true_pose_px.mean, c.eval.true_pose_px.mean, 1.1);
+    within("true corners max (px)", d.eval.true_pose_px.max, c.eval.true_pose_px.max, 1.1);
+    within("directions <= 85 deg mean (px)", d.eval.directions_85deg_px.mean, c.eval.directions_85deg_px.mean, 1.1);
+    within("directions <= 85 deg max (px)", d.eval.directions_85deg_px.max, c.eval.directions_85deg_px.max, 1.1);
+    assert_true(p.eval.true_pose_px.mean > 2 * c.eval.true_pose_px.mean);  // the corruption matters
+    const CornerSet dropped = dropped_set(d.result);
+    size_t hit = 0;
+    for (const auto& k : dropped) hit += moved.count(k);
+    std::printf("    dropped %zu: %zu of the %zu moved, %zu others\n", dropped.size(), hit, moved.size(),
+                dropped.size() - hit);
+    assert_true(hit + 2 >= moved.size());  // a 5 px move may land near the noise's tail
+    assert_true(dropped.size() - hit <= 2);
+    assert_true(dropped_set(c.result).empty());
+}
+
+}  // namespace
+
+int main()
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_threshold_kernel),
+        cmocka_unit_test(test_random_gross_errors),
+    };
+    return cmocka_run_group_tests(tests, nullptr, nullptr);
+}
