@@ -120,7 +120,7 @@ void test_threshold_kernel(void**)
     for (int k = 1; k < 1000; ++k) norms.push_back(0.3 * std::sqrt(-2 * std::log(1 - k / 1000.0)));
     assert_near(rayleigh_sigma(norms), 0.3, 1e-3);
     GrossErrorThreshold t = gross_error_threshold(norms);
-    assert_near(t.threshold_px, 1.5, 5e-3);
+    assert_near(t.threshold_px, 1.65, 5e-3);
     assert_int_equal(t.above, 0);
     for (int k = 0; k < 40; ++k) norms.push_back(10);  // 4 %: gross errors
     t = gross_error_threshold(norms);
@@ -160,6 +160,38 @@ void test_random_gross_errors(void**)
     assert_true(dropped_set(c.result).empty());
 }
 
+
+// (c) Clean sessions, seeds 1-10 at 0.3 px: nothing dropped. And a model too
+// simple for the lens (central and Scaramuzza's on the non-central 185 deg
+// lens): its systematic residuals are not taken for gross errors wholesale.
+void test_clean_sessions_keep_every_corner(void**)
+{
+    size_t dropped = 0, corners = 0;
+    for (uint64_t seed = 1; seed <= 10; ++seed) {
+        const SynthResult s = session("fisheye185", seed);
+        const CalibrationResult r = calibrate(s.observations, CalibrationOptions());
+        const size_t n = dropped_set(r).size();
+        std::printf("  clean seed %2d: %4zu corners, %zu dropped (threshold %.2f px, sigma %.3f px), rms %.3f px\n",
+                    (int)seed, corner_count(s.observations), n, r.dropped_above_px, r.residual_sigma_px, r.rms_px);
+        dropped += n;
+        corners += corner_count(s.observations);
+    }
+    std::printf("  seeds 1-10: %zu of %zu clean corners dropped\n", dropped, corners);
+    assert_int_equal(dropped, 0);
+    const SynthResult s = session("fisheye185", 1);
+    for (const ModelKind model : {ModelKind::central, ModelKind::ocam}) {
+        CalibrationOptions o;
+        o.model = model;
+        o.shift_params = 0;
+        if (model == ModelKind::ocam) o.sensor = SensorKind::affine;
+        const CalibrationResult r = calibrate(s.observations, o);
+        const size_t n = dropped_set(r).size();
+        std::printf("  %s on the non-central lens: rms %.3f px, %zu of %zu corners dropped (> %.2f px)\n",
+                    to_string(model), r.rms_px, n, corner_count(s.observations), r.dropped_above_px);
+        assert_true(n <= corner_count(s.observations) / 100);
+    }
+}
+
 }  // namespace
 
 int main()
@@ -167,6 +199,7 @@ int main()
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_threshold_kernel),
         cmocka_unit_test(test_random_gross_errors),
+        cmocka_unit_test(test_clean_sessions_keep_every_corner),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

@@ -127,7 +127,7 @@ private:
     void make_problem();
     void add_views(const std::vector<bool>& view_used);
     // which corners and views are in the problem
-    bool evaluates(size_t j, size_t i, double* reprojection_px);
+    bool evaluates(size_t j, size_t i, double* reprojection_px, double residual[2] = nullptr);
     void set_active(size_t j, size_t i, bool on);
     void drop_view(size_t j);
     size_t active_corners() const;
@@ -135,7 +135,9 @@ private:
     // the solves and the result
     ceres::Solver::Options solver_options();
     double solve(const char* what);
-    double drop_limit();
+    bool robust() const { return !(options_.outlier_px > 0) && options_.drop_gross_errors && !gross_off_; }
+    std::vector<std::vector<double>> drop_scores(bool isolated);
+    double drop_limit(const std::vector<std::vector<double>>& scores);
     int select_corners();
     void covariance(double final_cost);
     void finish();
@@ -295,7 +297,7 @@ void Calibrator::add_views(const std::vector<bool>& view_used)
 
 // Can corner i of view j be evaluated (by the chosen cost) at the current
 // parameters? reprojection_px: its reprojection error, if it can be projected.
-bool Calibrator::evaluates(size_t j, size_t i, double* reprojection_px)
+bool Calibrator::evaluates(size_t j, size_t i, double* reprojection_px, double residual[2])
 {
     const Corner& c = obs_.views[j].corners[i];
     double r[2];
@@ -303,6 +305,7 @@ bool Calibrator::evaluates(size_t j, size_t i, double* reprojection_px)
     if (!ReprojectionCost{&state_, c, -1.0}(x_.data(), pose_[j].data(), r)) return false;
     if (!std::isfinite(r[0]) || !std::isfinite(r[1])) return false;
     if (reprojection_px) *reprojection_px = std::hypot(r[0], r[1]);
+    if (residual) residual[0] = r[0], residual[1] = r[1];
     return true;
 }
 
@@ -371,23 +374,46 @@ double Calibrator::solve(const char* what)
     return summary.final_cost;
 }
 
-// The residual above which a corner is dropped: outlier_px if given; else,
-// with drop_gross_errors, k sigma of the residuals at the current fit
+// Per used view and corner, what is compared with the drop limit: the
+// reprojection error, or with `isolated` its part not shared with the
+// neighbours (gross_errors.hpp); NaN where the corner cannot be evaluated.
+std::vector<std::vector<double>> Calibrator::drop_scores(bool isolated)
+{
+    std::vector<std::vector<double>> scores(pose_.size());
+    for (size_t j = 0; j < pose_.size(); ++j) {
+        if (!res_.view_used[j]) continue;
+        std::vector<ChartResidual> view;
+        std::vector<size_t> index;
+        scores[j].assign(active_[j].size(), std::nan(""));
+        for (size_t i = 0; i < active_[j].size(); ++i) {
+            double e = 0, r[2];
+            if (!evaluates(j, i, &e, r)) continue;
+            scores[j][i] = e;
+            view.push_back({obs_.views[j].corners[i].X, obs_.views[j].corners[i].Y, r[0], r[1]});
+            index.push_back(i);
+        }
+        if (!isolated) continue;
+        const std::vector<double> d = isolated_residuals(view);
+        for (size_t k = 0; k < d.size(); ++k) scores[j][index[k]] = d[k];
+    }
+    return scores;
+}
+
+// The score above which a corner is dropped: outlier_px if given; else, with
+// drop_gross_errors, k sigma of the isolated residuals at the current fit
 // (gross_errors.hpp, over every corner of the used views that can be
 // evaluated, those already dropped included, so the scale does not shrink
 // round by round); infinity for none. More corners above it than can be gross
 // errors switch the selection off for the rest of the run, with a warning.
-double Calibrator::drop_limit()
+double Calibrator::drop_limit(const std::vector<std::vector<double>>& scores)
 {
     const double none = std::numeric_limits<double>::infinity();
     if (options_.outlier_px > 0) return res_.dropped_above_px = options_.outlier_px;
-    if (!options_.drop_gross_errors || gross_off_) return none;
+    if (!robust()) return none;
     std::vector<double> norms;
-    for (size_t j = 0; j < pose_.size(); ++j)
-        for (size_t i = 0; res_.view_used[j] && i < active_[j].size(); ++i) {
-            double e = 0;
-            if (evaluates(j, i, &e)) norms.push_back(e);
-        }
+    for (const auto& view : scores)
+        for (double d : view)
+            if (std::isfinite(d)) norms.push_back(d);
     const GrossErrorRule rule;
     const GrossErrorThreshold t = gross_error_threshold(norms, rule);
     res_.residual_sigma_px = t.sigma_px;
@@ -396,20 +422,21 @@ double Calibrator::drop_limit()
     gross_off_ = true;
     res_.dropped_above_px = 0;
     res_.warnings.push_back(std::to_string(t.above) + " of " + std::to_string(norms.size()) +
-                            " corners have a residual above " + fmt("%.2f", t.threshold_px) + " px (" +
-                            fmt("%g", rule.k_sigma) + " sigma, sigma " + fmt("%.3f", t.sigma_px) +
+                            " corners lie above the gross-error threshold " + fmt("%.2f", t.threshold_px) +
+                            " px (" + fmt("%g", rule.k_sigma) + " sigma, sigma " + fmt("%.3f", t.sigma_px) +
                             " px): more than " + fmt("%g", 100 * rule.max_fraction) +
-                            " % cannot all be gross errors (a model too simple for the lens, or wrong "
-                            "corners); none dropped (--outliers PX drops them anyway)");
+                            " % cannot all be gross errors (wrong corners in bulk, or a model far too simple "
+                            "for the lens); none dropped (--outliers PX drops them anyway)");
     return none;
 }
 
 // After a solve: every corner of a used view that can be evaluated and
-// reprojects within drop_limit() is in the problem, the others are not.
+// scores within drop_limit() is in the problem, the others are not.
 // Returns how many corners changed.
 int Calibrator::select_corners()
 {
-    const double limit = drop_limit();
+    const std::vector<std::vector<double>> scores = drop_scores(robust());
+    const double limit = drop_limit(scores);
     int changed = 0;
     size_t rejected = 0;
     res_.corner_dropped.assign(pose_.size(), {});
@@ -419,9 +446,8 @@ int Calibrator::select_corners()
         std::vector<bool> want(active_[j].size());
         size_t kept = 0;
         for (size_t i = 0; i < want.size(); ++i) {
-            double e = 0;
-            const bool evaluated = evaluates(j, i, &e);
-            res_.corner_dropped[j][i] = evaluated && e > limit;
+            const bool evaluated = std::isfinite(scores[j][i]);
+            res_.corner_dropped[j][i] = evaluated && scores[j][i] > limit;
             want[i] = evaluated && !res_.corner_dropped[j][i];
             rejected += res_.corner_dropped[j][i];
             kept += want[i];

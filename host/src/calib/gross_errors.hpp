@@ -10,8 +10,25 @@
 
 namespace axcam {
 
+// One corner's reprojection residual (px) at its chart point (m).
+struct ChartResidual {
+    double X = 0, Y = 0;
+    double du = 0, dv = 0;
+};
+
+// For each corner of one view: the part of its residual its neighbours on the
+// chart do not share, in units where every corner's noise counts alike. An
+// affine function of the chart point is fitted to the residuals of the
+// `neighbours` nearest corners (those the component-wise median of their own
+// neighbours already marks as astray left out) and the corner's residual is
+// compared with its value there, the difference divided by sqrt(1 + h), h the
+// fit's variance factor at the corner. A model too simple for the lens errs
+// smoothly across the image, and that cancels; a corner gone astray stands
+// out alone. Views of fewer than 5 corners: the plain norms.
+std::vector<double> isolated_residuals(const std::vector<ChartResidual>& view, size_t neighbours = 8);
+
 struct GrossErrorRule {
-    double k_sigma = 5.0;        // exp(-12.5) = 3.7e-6 per corner: 0.01 false drops in 3000 corners
+    double k_sigma = 5.5;        // exp(-15.1) = 2.7e-7 per corner: 0.001 false drops in 4000 corners
     double floor_px = 0.5;       // never below: a corner this close is not a gross error
     double max_fraction = 0.05;  // more above the threshold than this: none are gross errors
 };
