@@ -192,6 +192,76 @@ void test_clean_sessions_keep_every_corner(void**)
     }
 }
 
+// Moved 12 px towards a neighbour along the board's rows or columns, as a
+// detector locked onto the wrong edge puts it; false for a corner without
+// such a neighbour in its view.
+bool edge_lock(View& v, size_t i, std::mt19937_64& rng)
+{
+    const double square = 0.04;
+    const int axis = (int)(rng() % 2), sign = rng() % 2 ? 1 : -1;
+    const Corner& c = v.corners[i];
+    for (const Corner& n : v.corners) {
+        const double dX = n.X - c.X, dY = n.Y - c.Y;
+        const double want_X = axis == 0 ? sign * square : 0, want_Y = axis == 1 ? sign * square : 0;
+        if (std::hypot(dX - want_X, dY - want_Y) > 1e-6) continue;
+        const double du = n.u - c.u, dv = n.v - c.v, len = std::hypot(du, dv);
+        v.corners[i].u += 12 * du / len;
+        v.corners[i].v += 12 * dv / len;
+        return true;
+    }
+    return false;
+}
+
+// (b) The OCamCalib case (a 190 deg lens, a few corners locked to wrong
+// edges, 12 px off) on its synthetic stand-in: the default reaches what a
+// fixed --outliers 1.0 reaches, without being told.
+void test_edge_locked_corners(void**)
+{
+    const SynthResult clean = session("fisheye190-vga", 3, 0.2);
+    Observations bad = clean.observations;
+    const CornerSet moved = corrupt(bad, 0.004, 11, edge_lock);
+    std::printf("  fisheye190-vga seed 3, 0.2 px: %zu corners, %zu locked 12 px onto a wrong edge\n",
+                corner_count(bad), moved.size());
+    assert_true(moved.size() >= 5);
+    CalibrationOptions plain, fixed;
+    plain.drop_gross_errors = false;
+    fixed.outlier_px = 1.0;
+    const Fit c = fit(clean.observations, clean, CalibrationOptions(), "clean, default");
+    const Fit p = fit(bad, clean, plain, "locked, --outliers none");
+    const Fit x = fit(bad, clean, fixed, "locked, --outliers 1.0");
+    const Fit d = fit(bad, clean, CalibrationOptions(), "locked, default");
+    assert_true(p.result.rms_px > 1.5 * x.result.rms_px);  // the locked corners matter
+    within("rms (px)", d.result.rms_px, x.result.rms_px, 1.02);
+    within("true corners mean (px)", d.eval.true_pose_px.mean, x.eval.true_pose_px.mean, 1.05);
+    within("true corners max (px)", d.eval.true_pose_px.max, x.eval.true_pose_px.max, 1.05);
+    within("directions <= 85 deg mean (px)", d.eval.directions_85deg_px.mean, x.eval.directions_85deg_px.mean, 1.05);
+    within("directions <= 85 deg max (px)", d.eval.directions_85deg_px.max, x.eval.directions_85deg_px.max, 1.05);
+    within("true corners mean vs clean (px)", d.eval.true_pose_px.mean, c.eval.true_pose_px.mean, 1.1);
+    const CornerSet dropped = dropped_set(d.result);
+    size_t hit = 0;
+    for (const auto& k : dropped) hit += moved.count(k);
+    std::printf("    dropped %zu: %zu of the %zu locked, %zu others (--outliers 1.0 dropped %zu)\n", dropped.size(),
+                hit, moved.size(), dropped.size() - hit, dropped_set(x.result).size());
+    assert_int_equal(hit, moved.size());
+    assert_true(dropped.size() - hit <= 1);
+}
+
+// Most corners wrong: not dropped wholesale. Past 5 % above the threshold
+// the selection drops none and says why; the fit stays the plain one.
+void test_mostly_garbage_is_not_dropped(void**)
+{
+    const SynthResult clean = session("fisheye185", 2);
+    Observations bad = clean.observations;
+    const CornerSet moved = corrupt(bad, 0.3, 5, random_move);
+    const CalibrationResult r = calibrate(bad, CalibrationOptions());
+    bool said = false;
+    for (const auto& w : r.warnings) said |= w.find("cannot all be gross errors") != std::string::npos;
+    std::printf("  %zu of %zu corners moved: %zu dropped, rms %.2f px, warned: %s\n", moved.size(),
+                corner_count(bad), dropped_set(r).size(), r.rms_px, said ? "yes" : "no");
+    assert_true(said);
+    assert_true(dropped_set(r).empty());
+}
+
 }  // namespace
 
 int main()
@@ -200,6 +270,8 @@ int main()
         cmocka_unit_test(test_threshold_kernel),
         cmocka_unit_test(test_random_gross_errors),
         cmocka_unit_test(test_clean_sessions_keep_every_corner),
+        cmocka_unit_test(test_edge_locked_corners),
+        cmocka_unit_test(test_mostly_garbage_is_not_dropped),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }
