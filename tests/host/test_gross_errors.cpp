@@ -7,6 +7,7 @@
 #include <fstream>
 #include <random>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -246,20 +247,28 @@ void test_edge_locked_corners(void**)
     assert_true(dropped.size() - hit <= 1);
 }
 
-// Most corners wrong: not dropped wholesale. Past 5 % above the threshold
-// the selection drops none and says why; the fit stays the plain one.
-void test_mostly_garbage_is_not_dropped(void**)
+// Most corners wrong: not dropped wholesale, refused. 30 % moved: more
+// above the threshold than can be gross errors; 80 %: the robust sigma
+// itself is a sizeable part of the chart's squares in the image.
+void test_mostly_wrong_corners_are_refused(void**)
 {
     const SynthResult clean = session("fisheye185", 2);
-    Observations bad = clean.observations;
-    const CornerSet moved = corrupt(bad, 0.3, 5, random_move);
-    const CalibrationResult r = calibrate(bad, CalibrationOptions());
-    bool said = false;
-    for (const auto& w : r.warnings) said |= w.find("cannot all be gross errors") != std::string::npos;
-    std::printf("  %zu of %zu corners moved: %zu dropped, rms %.2f px, warned: %s\n", moved.size(),
-                corner_count(bad), dropped_set(r).size(), r.rms_px, said ? "yes" : "no");
-    assert_true(said);
-    assert_true(dropped_set(r).empty());
+    for (const auto& [fraction, why] : {std::pair<double, const char*>{0.3, "cannot all be gross errors"},
+                                        {0.8, "most corners are not where the chart's are"}}) {
+        Observations bad = clean.observations;
+        const CornerSet moved = corrupt(bad, fraction, 5, random_move);
+        std::string message;
+        try {
+            calibrate(bad, CalibrationOptions());
+        } catch (const std::runtime_error& e) {
+            message = e.what();
+        }
+        std::printf("  %zu of %zu corners moved: %s\n", moved.size(), corner_count(bad), message.c_str());
+        assert_true(message.find(why) != std::string::npos);
+        CalibrationOptions plain;  // --outliers none: fitted as they are
+        plain.drop_gross_errors = false;
+        assert_true(dropped_set(calibrate(bad, plain)).empty());
+    }
 }
 
 }  // namespace
@@ -271,7 +280,7 @@ int main()
         cmocka_unit_test(test_random_gross_errors),
         cmocka_unit_test(test_clean_sessions_keep_every_corner),
         cmocka_unit_test(test_edge_locked_corners),
-        cmocka_unit_test(test_mostly_garbage_is_not_dropped),
+        cmocka_unit_test(test_mostly_wrong_corners_are_refused),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

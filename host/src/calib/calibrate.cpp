@@ -135,7 +135,7 @@ private:
     // the solves and the result
     ceres::Solver::Options solver_options();
     double solve(const char* what);
-    bool robust() const { return !(options_.outlier_px > 0) && options_.drop_gross_errors && !gross_off_; }
+    bool robust() const { return !(options_.outlier_px > 0) && options_.drop_gross_errors; }
     std::vector<std::vector<double>> drop_scores(bool isolated);
     double drop_limit(const std::vector<std::vector<double>>& scores);
     int select_corners();
@@ -157,7 +157,7 @@ private:
     std::unique_ptr<ceres::Problem> problem_;
     std::vector<std::vector<ceres::ResidualBlockId>> active_;  // per corner; null: not in the problem
     size_t rejected_ = 0;                     // corners dropped at the last selection
-    bool gross_off_ = false;                  // the robust selection gave up: too many above it
+    std::vector<double> spacing_;             // grid_spacing_px of each used view, at drop_scores
     CalibrationResult res_;
 };
 
@@ -389,10 +389,12 @@ std::vector<std::vector<double>> Calibrator::drop_scores(bool isolated)
             double e = 0, r[2];
             if (!evaluates(j, i, &e, r)) continue;
             scores[j][i] = e;
-            view.push_back({obs_.views[j].corners[i].X, obs_.views[j].corners[i].Y, r[0], r[1]});
+            const Corner& c = obs_.views[j].corners[i];
+            view.push_back({c.X, c.Y, r[0], r[1], c.u, c.v});
             index.push_back(i);
         }
         if (!isolated) continue;
+        if (view.size() >= 2) spacing_.push_back(grid_spacing_px(view));
         const std::vector<double> d = isolated_residuals(view);
         for (size_t k = 0; k < d.size(); ++k) scores[j][index[k]] = d[k];
     }
@@ -403,13 +405,13 @@ std::vector<std::vector<double>> Calibrator::drop_scores(bool isolated)
 // drop_gross_errors, k sigma of the isolated residuals at the current fit
 // (gross_errors.hpp, over every corner of the used views that can be
 // evaluated, those already dropped included, so the scale does not shrink
-// round by round); infinity for none. More corners above it than can be gross
-// errors switch the selection off for the rest of the run, with a warning.
+// round by round); infinity for none. Throws if the corners are mostly
+// wrong: more above the threshold than can be gross errors, or a sigma that
+// is a sizeable part of the chart's squares.
 double Calibrator::drop_limit(const std::vector<std::vector<double>>& scores)
 {
-    const double none = std::numeric_limits<double>::infinity();
     if (options_.outlier_px > 0) return res_.dropped_above_px = options_.outlier_px;
-    if (!robust()) return none;
+    if (!robust()) return std::numeric_limits<double>::infinity();
     std::vector<double> norms;
     for (const auto& view : scores)
         for (double d : view)
@@ -418,16 +420,22 @@ double Calibrator::drop_limit(const std::vector<std::vector<double>>& scores)
     const GrossErrorThreshold t = gross_error_threshold(norms, rule);
     res_.residual_sigma_px = t.sigma_px;
     res_.dropped_above_px = t.threshold_px;
-    if (!t.too_many) return t.threshold_px;
-    gross_off_ = true;
-    res_.dropped_above_px = 0;
-    res_.warnings.push_back(std::to_string(t.above) + " of " + std::to_string(norms.size()) +
-                            " corners lie above the gross-error threshold " + fmt("%.2f", t.threshold_px) +
-                            " px (" + fmt("%g", rule.k_sigma) + " sigma, sigma " + fmt("%.3f", t.sigma_px) +
-                            " px): more than " + fmt("%g", 100 * rule.max_fraction) +
-                            " % cannot all be gross errors (wrong corners in bulk, or a model far too simple "
-                            "for the lens); none dropped (--outliers PX drops them anyway)");
-    return none;
+    const std::string fix = "; --outliers PX drops the corners above PX px, --outliers none fits every corner";
+    if (t.too_many)
+        throw std::runtime_error("calibrate: " + std::to_string(t.above) + " of " + std::to_string(norms.size()) +
+                                 " corners lie above the gross-error threshold " + fmt("%.2f", t.threshold_px) +
+                                 " px (" + fmt("%g", rule.k_sigma) + " sigma, sigma " + fmt("%.3f", t.sigma_px) +
+                                 " px): more than " + fmt("%g", 100 * rule.max_fraction) +
+                                 " % cannot all be gross errors (wrong corners in bulk, or a model far too simple "
+                                 "for the lens)" + fix);
+    const double spacing = quantile(spacing_, 0.5);
+    spacing_.clear();
+    if (t.sigma_px > rule.max_sigma_of_spacing * spacing)
+        throw std::runtime_error("calibrate: the corners scatter about the fit with sigma " + fmt("%.2f", t.sigma_px) +
+                                 " px, more than " + fmt("%g", rule.max_sigma_of_spacing) +
+                                 " x the chart's grid spacing in the image (" + fmt("%.1f", spacing) +
+                                 " px): most corners are not where the chart's are" + fix);
+    return t.threshold_px;
 }
 
 // After a solve: every corner of a used view that can be evaluated and

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 
 #include <Eigen/Dense>
 
@@ -12,21 +13,41 @@ namespace axcam {
 
 namespace {
 
-// Indices of the n corners nearest to corner i on the chart among those
-// `allowed` (all if empty), i itself left out.
-std::vector<size_t> nearest(const std::vector<ChartResidual>& view, size_t i, size_t n,
-                            const std::vector<bool>& allowed = {})
-{
-    std::vector<std::pair<double, size_t>> d;
-    for (size_t k = 0; k < view.size(); ++k)
-        if (k != i && (allowed.empty() || allowed[k]))
-            d.push_back({std::hypot(view[k].X - view[i].X, view[k].Y - view[i].Y), k});
-    n = std::min(n, d.size());
-    std::partial_sort(d.begin(), d.begin() + long(n), d.end());
-    std::vector<size_t> out;
-    for (size_t k = 0; k < n; ++k) out.push_back(d[k].second);
-    return out;
-}
+// The corners of a view in order of X, so that the nearest ones on the chart
+// are found without comparing every pair (dense correspondences bring
+// thousands per view).
+class ChartNeighbours {
+public:
+    explicit ChartNeighbours(const std::vector<ChartResidual>& view) : view_(view), order_(view.size()), rank_(view.size())
+    {
+        std::iota(order_.begin(), order_.end(), size_t(0));
+        std::sort(order_.begin(), order_.end(), [&](size_t a, size_t b) { return view[a].X < view[b].X; });
+        for (size_t r = 0; r < order_.size(); ++r) rank_[order_[r]] = r;
+    }
+    // Indices of the n corners nearest to corner i among those `allowed`
+    // (all if empty), i itself left out; nearest first.
+    std::vector<size_t> nearest(size_t i, size_t n, const std::vector<bool>& allowed = {}) const
+    {
+        std::vector<std::pair<double, size_t>> best;  // sorted, at most n
+        auto offer = [&](size_t k) {
+            if (k == i || (!allowed.empty() && !allowed[k])) return;
+            const double d = std::hypot(view_[k].X - view_[i].X, view_[k].Y - view_[i].Y);
+            if (best.size() == n && d >= best.back().first) return;
+            best.insert(std::upper_bound(best.begin(), best.end(), std::make_pair(d, k)), {d, k});
+            if (best.size() > n) best.pop_back();
+        };
+        auto far = [&](size_t k) { return best.size() == n && std::fabs(view_[k].X - view_[i].X) >= best.back().first; };
+        for (size_t r = rank_[i] + 1; r < order_.size() && !far(order_[r]); ++r) offer(order_[r]);
+        for (size_t r = rank_[i]; r-- > 0 && !far(order_[r]);) offer(order_[r]);
+        std::vector<size_t> out;
+        for (const auto& b : best) out.push_back(b.second);
+        return out;
+    }
+
+private:
+    const std::vector<ChartResidual>& view_;
+    std::vector<size_t> order_, rank_;
+};
 
 // |r_i - component-wise median of the neighbours' r|: the robust first look.
 double median_score(const std::vector<ChartResidual>& view, size_t i, const std::vector<size_t>& near)
@@ -57,6 +78,18 @@ double affine_score(const std::vector<ChartResidual>& view, size_t i, const std:
 
 }  // namespace
 
+double grid_spacing_px(const std::vector<ChartResidual>& view)
+{
+    if (view.size() < 2) return 0;
+    const ChartNeighbours near(view);
+    std::vector<double> d;
+    for (size_t i = 0; i < view.size(); ++i) {
+        const ChartResidual& n = view[near.nearest(i, 1)[0]];
+        d.push_back(std::hypot(n.u - view[i].u, n.v - view[i].v));
+    }
+    return quantile(std::move(d), 0.5);
+}
+
 std::vector<double> isolated_residuals(const std::vector<ChartResidual>& view, size_t neighbours)
 {
     std::vector<double> out(view.size());
@@ -66,13 +99,14 @@ std::vector<double> isolated_residuals(const std::vector<ChartResidual>& view, s
     }
     // First look: astray beyond 3 sigma of the median scores (liberal: a
     // clean corner left out of the neighbourhoods costs little).
+    const ChartNeighbours near(view);
     std::vector<double> first(view.size());
-    for (size_t i = 0; i < view.size(); ++i) first[i] = median_score(view, i, nearest(view, i, neighbours));
+    for (size_t i = 0; i < view.size(); ++i) first[i] = median_score(view, i, near.nearest(i, neighbours));
     const double limit = 3 * rayleigh_sigma(first);
     std::vector<bool> clean(view.size());
     for (size_t i = 0; i < view.size(); ++i) clean[i] = first[i] <= limit;
     for (size_t i = 0; i < view.size(); ++i) {
-        const double a = affine_score(view, i, nearest(view, i, neighbours, clean));
+        const double a = affine_score(view, i, near.nearest(i, neighbours, clean));
         out[i] = std::isfinite(a) ? a : first[i];
     }
     return out;

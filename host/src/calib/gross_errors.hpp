@@ -10,11 +10,16 @@
 
 namespace axcam {
 
-// One corner's reprojection residual (px) at its chart point (m).
+// One corner's reprojection residual (px) at its chart point (m), and its pixel.
 struct ChartResidual {
     double X = 0, Y = 0;
     double du = 0, dv = 0;
+    double u = 0, v = 0;
 };
+
+// The chart's grid in the image: the median over the view's corners of the
+// pixel distance to the corner nearest on the chart; 0 for fewer than 2 corners.
+double grid_spacing_px(const std::vector<ChartResidual>& view);
 
 // For each corner of one view: the part of its residual its neighbours on the
 // chart do not share, in units where every corner's noise counts alike. An
@@ -31,6 +36,8 @@ struct GrossErrorRule {
     double k_sigma = 5.5;        // exp(-15.1) = 2.7e-7 per corner: 0.001 false drops in 4000 corners
     double floor_px = 0.5;       // never below: a corner this close is not a gross error
     double max_fraction = 0.05;  // more above the threshold than this: none are gross errors
+    double max_sigma_of_spacing = 0.1;  // sigma above this x the grid spacing: the corners are
+                                        // not the chart's (most of them wrong)
 };
 
 // Per-axis sigma of 2-D Gaussian residuals from the norms |r|: |r| is

@@ -106,7 +106,14 @@ Observations used_observations(const Observations& obs, const CalibrationResult&
     for (size_t j = 0; j < obs.views.size(); ++j) {
         if (j >= r.view_used.size() || !r.view_used[j]) continue;
         View view{obs.views[j].name, {}};
-        for (const Corner& c : obs.views[j].corners) {
+        const std::vector<Corner>& corners = obs.views[j].corners;
+        const bool marked = j < r.corner_dropped.size() && r.corner_dropped[j].size() == corners.size();
+        for (size_t i = 0; i < corners.size(); ++i) {
+            const Corner& c = corners[i];
+            if (marked) {
+                if (!r.corner_dropped[j][i]) view.corners.push_back(c);
+                continue;
+            }
             double P[3], uv[2];
             r.poses[j].chart_to_camera(c.X, c.Y, P);
             const bool projects = project_point(m, P, uv);

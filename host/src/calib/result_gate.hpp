@@ -49,9 +49,10 @@ GateVerdict judge_calibration(const axc_params& params, const Observations& used
                               const GateLimits& limits = GateLimits());
 
 // The observations calibrate() used for `r`: the views it used, without the
-// corners it left out as outliers (reprojection error above outlier_px > 0,
-// with r's model and poses). Corners the model cannot project stay: they are
-// data the model does not reach.
+// corners it left out as gross errors (r.corner_dropped; for a result without
+// it, those with a reprojection error above outlier_px > 0 with r's model and
+// poses). Corners the model cannot project stay: they are data the model does
+// not reach.
 Observations used_observations(const Observations& obs, const CalibrationResult& r, double outlier_px);
 
 }  // namespace axcam

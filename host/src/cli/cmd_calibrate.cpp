@@ -13,6 +13,7 @@
 
 #include "calib/calibrate.hpp"
 #include "calib/compare.hpp"
+#include "calib/dropped_corners.hpp"
 #include "calib/result_gate.hpp"
 #include "io/json_io.hpp"
 #include "report/report.hpp"
@@ -26,7 +27,7 @@ namespace axcam::cli {
 const char* const calibrate_help =
     "usage: axcam calibrate (OBS.json | --images DIR --board SPEC) [--model ocam|central|noncentral]\n"
     "         [--dist-order K] [--shift-order M] [--sensor affine|homography]\n"
-    "         [--cost reprojection|spatial] [--loss none|huber:S|cauchy:S] [--outliers PX]\n"
+    "         [--cost reprojection|spatial] [--loss none|huber:S|cauchy:S] [--outliers PX|none]\n"
     "         [--method tezaur|hb|rcc] [--centre image|search|U,V] [--linear-only]\n"
     "         -o CAM.axc [--report REPORT.json] [--report-dir DIR] [--compare [--folds N]] [--force]\n"
     "       axcam calibrate --rig (OBS_0.json OBS_1.json ... | SESSION_DIR) [--rig-frame K]\n"
@@ -58,7 +59,9 @@ const char* const calibrate_help =
     "  --dist-order  number of even distortion terms f0, f2, ... (6)\n"
     "  --shift-order number of viewpoint-shift terms g2, g4, ... (2; 0 for central)\n"
     "  --sensor      homography (default; Tezaur eq. 5) or affine\n"
-    "  --outliers PX drop corners with a residual above PX pixels and solve again\n"
+    "  --outliers PX|none  gross corner errors are found and dropped by default (a robust scale of\n"
+    "                the residuals, docs/calibration.md \"Gross errors\"); PX: drop corners with a\n"
+    "                residual above PX pixels instead; none (or 0): drop no corner\n"
     "  --images DIR --board SPEC  detect the chart in DIR's images first (as axcam detect);\n"
     "                the observations go to DIR/observations.json unless --observations FILE;\n"
     "                -j N: N images at once (default: all cores)\n"
@@ -332,8 +335,10 @@ CalibrationOptions calibration_options(const Args& a)
     o.sensor = kind_option(a, "sensor", o.model == ModelKind::ocam ? SensorKind::affine : o.sensor);
     o.cost = kind_option(a, "cost", o.cost);
     set_loss(a.get("loss", "none"), o);
-    o.outlier_px = a.number("outliers", 0);
-    if (o.outlier_px < 0) throw std::invalid_argument("--outliers expects a residual in pixels, >= 0 (0: none dropped)");
+    o.drop_gross_errors = !a.has("outliers");  // not given: gross errors found and dropped
+    o.outlier_px = a.get("outliers") == "none" ? 0 : a.number("outliers", 0);
+    if (o.outlier_px < 0)
+        throw std::invalid_argument("--outliers expects a residual in pixels > 0, or none (or 0): no corner dropped");
     o.progress = isatty(2);
     o.init = kind_option(a, "method", o.init);
     set_centre(a.get("centre", "image"), o);
@@ -370,6 +375,7 @@ static void write_calibration_json(OutputSet& outputs, const std::string& path, 
                          {"views", views},
                          {"parameters", params},
                          {"projection_uncertainty", projection_uncertainty_json(r.projection_uncertainty)},
+                         {"dropped_corners", dropped_corners_json(obs, r)},
                          {"warnings", r.warnings}};
     outputs.add(path, report.dump(2) + "\n");
 }
@@ -410,6 +416,7 @@ int cmd_calibrate(const Args& a)
     outputs.commit();
     std::printf("calibrate: %s, RMS %.4f px, %d iterations, %.2f s -> %s\n", to_string(o.model), r.rms_px,
                 r.iterations, r.seconds, a.get("output").c_str());
+    if (dropped_count(r)) std::printf("calibrate: %s\n", dropped_summary(obs, r).c_str());
     if (!r.projection_uncertainty.empty())
         std::printf("calibrate: projection uncertainty (1 sigma, from the corners' noise): %s\n",
                     format_uncertainty(r.projection_uncertainty).c_str());

@@ -74,4 +74,8 @@ ReportResult write_report(const ReportInput& input, const std::string& dir, Outp
 // projection uncertainty as report.json files carry it.
 nlohmann::json projection_uncertainty_json(const std::vector<DepthUncertainty>& u);
 
+// {"count", "threshold_px", "sigma_px", "views": [{"name", "count", "corners": [i, ...]}]}:
+// the corners the calibration left out as gross errors (dropped_corners.hpp).
+nlohmann::json dropped_corners_json(const Observations& obs, const CalibrationResult& r);
+
 }  // namespace axcam

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <numeric>
 
+#include "calib/dropped_corners.hpp"
 #include "calib/uncertainty.hpp"
 #include "core/format.hpp"
 #include "core/stats.hpp"
@@ -148,6 +149,17 @@ json projection_uncertainty_json(const std::vector<DepthUncertainty>& u)
     return j;
 }
 
+json dropped_corners_json(const Observations& obs, const CalibrationResult& r)
+{
+    json views = json::array();
+    for (const ViewDrops& v : drops_by_view(r))
+        views.push_back({{"name", obs.views[v.view].name}, {"count", v.corners.size()}, {"corners", v.corners}});
+    return {{"count", dropped_count(r)},
+            {"threshold_px", r.dropped_above_px},
+            {"sigma_px", r.residual_sigma_px},
+            {"views", views}};
+}
+
 json report_json(const ReportData& d, const std::vector<std::string>& files)
 {
     json j;
@@ -165,6 +177,7 @@ json report_json(const ReportData& d, const std::vector<std::string>& files)
         j["calibration"] = {{"rms_px", r.rms_px},
                             {"iterations", r.iterations},
                             {"projection_uncertainty", projection_uncertainty_json(r.projection_uncertainty)},
+                            {"dropped_corners", dropped_corners_json(*d.observations, r)},
                             {"warnings", r.warnings}};
         j["parameters"] = parameters_json(d);
     }
@@ -213,6 +226,8 @@ std::string report_summary(const ReportData& d)
     if (d.result && !d.result->projection_uncertainty.empty())
         line("projection uncertainty (1 sigma, from the corners' noise): " +
              format_uncertainty(d.result->projection_uncertainty));
+    if (d.result && dropped_count(*d.result))
+        line("calibration: " + dropped_summary(*d.observations, *d.result));
     if (d.result)
         for (const auto& w : d.result->warnings) line("calibration warning: " + w);
     if (d.flags.empty()) line("flags: none");
