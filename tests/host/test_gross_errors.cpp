@@ -271,6 +271,29 @@ void test_mostly_wrong_corners_are_refused(void**)
     }
 }
 
+// Through the axcam program: the summary line counts the dropped corners and
+// names their views; --outliers none keeps them (and says nothing).
+void test_cli_names_the_views(void**)
+{
+    TempDir dir("axcam-gross");
+    const std::string session = dir.file("session");
+    assert_int_equal(run_axcam("synth --seed 4 --views 20 -o " + session).status, 0);
+    Observations obs = read_observations(session + "/observations.json");
+    std::mt19937_64 rng(2);
+    for (size_t i = 0; i < 4; ++i) random_move(obs.views[3], 10 * i + 5, rng);
+    for (size_t i = 0; i < 2; ++i) random_move(obs.views[11], 7 * i + 2, rng);
+    write_observations(dir.file("bad.json"), obs);
+    const Run r = run_axcam_logged("calibrate " + dir.file("bad.json") + " -o " + dir.file("cam.axc"));
+    assert_int_equal(r.status, 0);
+    const std::string line = "corners dropped as gross errors";
+    const std::string views = ": " + obs.views[3].name + " (4), " + obs.views[11].name + " (2)\n";
+    assert_true(r.out.find("calibrate: 6 " + line) != std::string::npos);
+    assert_true(r.out.find(views) != std::string::npos);
+    const Run none = run_axcam("calibrate " + dir.file("bad.json") + " --outliers none -o " + dir.file("cam2.axc"));
+    assert_int_equal(none.status, 0);
+    assert_true(none.out.find(line) == std::string::npos);
+}
+
 }  // namespace
 
 int main()
@@ -281,6 +304,7 @@ int main()
         cmocka_unit_test(test_clean_sessions_keep_every_corner),
         cmocka_unit_test(test_edge_locked_corners),
         cmocka_unit_test(test_mostly_wrong_corners_are_refused),
+        cmocka_unit_test(test_cli_names_the_views),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }
