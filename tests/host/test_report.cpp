@@ -183,7 +183,9 @@ void test_outlier_view_flagged(void**)
         v.corners[i].u += 5 * std::cos(a);
         v.corners[i].v += 5 * std::sin(a);
     }
-    const CalibrationResult r = calibrate(obs, CalibrationOptions());
+    CalibrationOptions o;
+    o.drop_gross_errors = false;  // by default the calibration drops that view's corners as gross errors
+    const CalibrationResult r = calibrate(obs, o);
     const ReportResult rep = report(obs, r, fresh_dir("outlier"));
     assert_true(has_flag(rep, "outlier_views"));
     assert_true(rep.json["views"][5]["outlier"].get<bool>());
