@@ -129,6 +129,10 @@ void test_threshold_kernel(void**)
     assert_false(t.too_many);
     for (int k = 0; k < 20; ++k) norms.push_back(10);  // 5.7 %: too many
     assert_true(gross_error_threshold(norms).too_many);
+    assert_true(mostly_wrong(gross_error_threshold(norms), 40).find("cannot all be gross errors") != std::string::npos);
+    norms.resize(999);  // the clean ones: judged one by one unless sigma is a tenth of the grid
+    assert_true(mostly_wrong(gross_error_threshold(norms), 40).empty());
+    assert_true(mostly_wrong(gross_error_threshold(norms), 2.9).find("most corners are not") != std::string::npos);
     assert_near(gross_error_threshold({1e-9, 2e-9, 3e-9}).threshold_px, 0.5, 0);  // the floor
 }
 

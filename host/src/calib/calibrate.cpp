@@ -136,8 +136,8 @@ private:
     ceres::Solver::Options solver_options();
     double solve(const char* what);
     bool robust() const { return !(options_.outlier_px > 0) && options_.drop_gross_errors; }
-    std::vector<std::vector<double>> drop_scores(bool isolated);
-    double drop_limit(const std::vector<std::vector<double>>& scores);
+    std::vector<std::vector<double>> drop_scores(bool isolated, double* spacing_px);
+    double drop_limit(const std::vector<std::vector<double>>& scores, double spacing_px);
     int select_corners();
     void covariance(double final_cost);
     void finish();
@@ -157,7 +157,6 @@ private:
     std::unique_ptr<ceres::Problem> problem_;
     std::vector<std::vector<ceres::ResidualBlockId>> active_;  // per corner; null: not in the problem
     size_t rejected_ = 0;                     // corners dropped at the last selection
-    std::vector<double> spacing_;             // grid_spacing_px of each used view, at drop_scores
     CalibrationResult res_;
 };
 
@@ -377,9 +376,11 @@ double Calibrator::solve(const char* what)
 // Per used view and corner, what is compared with the drop limit: the
 // reprojection error, or with `isolated` its part not shared with the
 // neighbours (gross_errors.hpp); NaN where the corner cannot be evaluated.
-std::vector<std::vector<double>> Calibrator::drop_scores(bool isolated)
+// spacing_px: with `isolated`, the median grid spacing of the views.
+std::vector<std::vector<double>> Calibrator::drop_scores(bool isolated, double* spacing_px)
 {
     std::vector<std::vector<double>> scores(pose_.size());
+    std::vector<double> spacing;
     for (size_t j = 0; j < pose_.size(); ++j) {
         if (!res_.view_used[j]) continue;
         std::vector<ChartResidual> view;
@@ -394,10 +395,11 @@ std::vector<std::vector<double>> Calibrator::drop_scores(bool isolated)
             index.push_back(i);
         }
         if (!isolated) continue;
-        if (view.size() >= 2) spacing_.push_back(grid_spacing_px(view));
+        if (view.size() >= 2) spacing.push_back(grid_spacing_px(view));
         const std::vector<double> d = isolated_residuals(view);
         for (size_t k = 0; k < d.size(); ++k) scores[j][index[k]] = d[k];
     }
+    *spacing_px = quantile(spacing, 0.5);
     return scores;
 }
 
@@ -405,10 +407,9 @@ std::vector<std::vector<double>> Calibrator::drop_scores(bool isolated)
 // drop_gross_errors, k sigma of the isolated residuals at the current fit
 // (gross_errors.hpp, over every corner of the used views that can be
 // evaluated, those already dropped included, so the scale does not shrink
-// round by round); infinity for none. Throws if the corners are mostly
-// wrong: more above the threshold than can be gross errors, or a sigma that
-// is a sizeable part of the chart's squares.
-double Calibrator::drop_limit(const std::vector<std::vector<double>>& scores)
+// round by round); infinity for none. Throws if most corners are wrong
+// (mostly_wrong): they are not to be dropped wholesale.
+double Calibrator::drop_limit(const std::vector<std::vector<double>>& scores, double spacing_px)
 {
     if (options_.outlier_px > 0) return res_.dropped_above_px = options_.outlier_px;
     if (!robust()) return std::numeric_limits<double>::infinity();
@@ -416,25 +417,13 @@ double Calibrator::drop_limit(const std::vector<std::vector<double>>& scores)
     for (const auto& view : scores)
         for (double d : view)
             if (std::isfinite(d)) norms.push_back(d);
-    const GrossErrorRule rule;
-    const GrossErrorThreshold t = gross_error_threshold(norms, rule);
+    const GrossErrorThreshold t = gross_error_threshold(norms);
     res_.residual_sigma_px = t.sigma_px;
     res_.dropped_above_px = t.threshold_px;
-    const std::string fix = "; --outliers PX drops the corners above PX px, --outliers none fits every corner";
-    if (t.too_many)
-        throw std::runtime_error("calibrate: " + std::to_string(t.above) + " of " + std::to_string(norms.size()) +
-                                 " corners lie above the gross-error threshold " + fmt("%.2f", t.threshold_px) +
-                                 " px (" + fmt("%g", rule.k_sigma) + " sigma, sigma " + fmt("%.3f", t.sigma_px) +
-                                 " px): more than " + fmt("%g", 100 * rule.max_fraction) +
-                                 " % cannot all be gross errors (wrong corners in bulk, or a model far too simple "
-                                 "for the lens)" + fix);
-    const double spacing = quantile(spacing_, 0.5);
-    spacing_.clear();
-    if (t.sigma_px > rule.max_sigma_of_spacing * spacing)
-        throw std::runtime_error("calibrate: the corners scatter about the fit with sigma " + fmt("%.2f", t.sigma_px) +
-                                 " px, more than " + fmt("%g", rule.max_sigma_of_spacing) +
-                                 " x the chart's grid spacing in the image (" + fmt("%.1f", spacing) +
-                                 " px): most corners are not where the chart's are" + fix);
+    const std::string why = mostly_wrong(t, spacing_px);
+    if (!why.empty())
+        throw std::runtime_error("calibrate: " + why +
+                                 "; --outliers PX drops the corners above PX px, --outliers none fits every corner");
     return t.threshold_px;
 }
 
@@ -443,8 +432,9 @@ double Calibrator::drop_limit(const std::vector<std::vector<double>>& scores)
 // Returns how many corners changed.
 int Calibrator::select_corners()
 {
-    const std::vector<std::vector<double>> scores = drop_scores(robust());
-    const double limit = drop_limit(scores);
+    double spacing_px = 0;
+    const std::vector<std::vector<double>> scores = drop_scores(robust(), &spacing_px);
+    const double limit = drop_limit(scores, spacing_px);
     int changed = 0;
     size_t rejected = 0;
     res_.corner_dropped.assign(pose_.size(), {});

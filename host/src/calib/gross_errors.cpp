@@ -7,6 +7,7 @@
 
 #include <Eigen/Dense>
 
+#include "core/format.hpp"
 #include "core/stats.hpp"
 
 namespace axcam {
@@ -121,11 +122,27 @@ double rayleigh_sigma(std::vector<double> norms)
 GrossErrorThreshold gross_error_threshold(const std::vector<double>& norms, const GrossErrorRule& rule)
 {
     GrossErrorThreshold t;
+    t.corners = norms.size();
     t.sigma_px = rayleigh_sigma(norms);
     t.threshold_px = std::max(rule.k_sigma * t.sigma_px, rule.floor_px);
     t.above = (size_t)std::count_if(norms.begin(), norms.end(), [&](double e) { return e > t.threshold_px; });
     t.too_many = (double)t.above > rule.max_fraction * (double)norms.size();
     return t;
+}
+
+std::string mostly_wrong(const GrossErrorThreshold& t, double spacing_px, const GrossErrorRule& rule)
+{
+    if (t.too_many)
+        return std::to_string(t.above) + " of " + std::to_string(t.corners) +
+               " corners lie above the gross-error threshold " + fmt("%.2f", t.threshold_px) + " px (" +
+               fmt("%g", rule.k_sigma) + " sigma, sigma " + fmt("%.3f", t.sigma_px) + " px): more than " +
+               fmt("%g", 100 * rule.max_fraction) +
+               " % cannot all be gross errors (wrong corners in bulk, or a model far too simple for the lens)";
+    if (t.sigma_px > rule.max_sigma_of_spacing * spacing_px)
+        return "the corners scatter about the fit with sigma " + fmt("%.2f", t.sigma_px) + " px, more than " +
+               fmt("%g", rule.max_sigma_of_spacing) + " x the chart's grid spacing in the image (" +
+               fmt("%.1f", spacing_px) + " px): most corners are not where the chart's are";
+    return {};
 }
 
 }  // namespace axcam

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstddef>
+#include <string>
 #include <vector>
 
 namespace axcam {
@@ -45,6 +46,7 @@ struct GrossErrorRule {
 double rayleigh_sigma(std::vector<double> norms);
 
 struct GrossErrorThreshold {
+    size_t corners = 0;       // norms judged
     double sigma_px = 0;      // rayleigh_sigma of the norms
     double threshold_px = 0;  // max(k sigma, floor)
     size_t above = 0;         // norms above the threshold
@@ -54,5 +56,10 @@ struct GrossErrorThreshold {
 };
 
 GrossErrorThreshold gross_error_threshold(const std::vector<double>& norms, const GrossErrorRule& rule = {});
+
+// Why the corners cannot be judged one by one, most of them being wrong
+// (empty if they can): t.too_many, or a sigma above max_sigma_of_spacing x
+// spacing_px (the median grid_spacing_px of the views).
+std::string mostly_wrong(const GrossErrorThreshold& t, double spacing_px, const GrossErrorRule& rule = {});
 
 }  // namespace axcam
