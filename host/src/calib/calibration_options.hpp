@@ -64,6 +64,11 @@ struct CalibrationOptions {
     // spatial cost (25) first (cheap iterations from the linear start), then
     // polish with (24); docs/calibration.md, section 2.
     bool spatial_first_stage = false;
+    // robust by default
+    // Drop gross corner errors found by a robust scale estimate of the
+    // residuals, iterated (docs/calibration.md, "Gross errors"); ignored when
+    // outlier_px > 0 (the fixed threshold wins).
+    bool drop_gross_errors = true;
 };
 
 // Throws std::invalid_argument("calibrate: ...") for options calibrate()
