@@ -59,6 +59,21 @@ IntrinsicLayout layout_for(const CalibrationOptions& o)
     return L;
 }
 
+// p without what layout L lacks: the projective part for an affine sensor,
+// the powers of f and g that L has not (their coefficients then read as 0).
+axc_params restricted_to(axc_params p, const IntrinsicLayout& L)
+{
+    if (L.sensor_kind != AXC_SENSOR_HOMOGRAPHY) p.projective[0] = p.projective[1] = 0.0;
+    auto keep = [](axc_radial_params& r, const std::vector<int>& powers) {
+        uint32_t mask = 0;
+        for (int k : powers) mask |= 1u << k;
+        r.power_mask &= mask;
+    };
+    keep(p.distortion, L.distortion_powers);
+    keep(p.viewpoint_shift, L.shift_powers);
+    return p;
+}
+
 void check_observations(const Observations& obs)
 {
     auto bad = [](const std::string& why) { throw std::runtime_error("calibrate: " + why); };
@@ -121,6 +136,8 @@ private:
     void choose_centre();
     LinearInit linear_start() const;
     void start_from(const LinearInit& init);
+    std::vector<bool> start_warm(const WarmStart& w);
+    void set_start(const std::vector<double>& x, const std::vector<Pose>& poses);
     double spatial_scale(const std::vector<bool>& view_used, const double centre[2]) const;
     void make_problem();
     void add_views(const std::vector<bool>& view_used);
@@ -196,39 +213,71 @@ LinearInit Calibrator::linear_start() const
     return linear_init(obs_, layout_.distortion_powers, layout_.shift_powers, 0, centre_);
 }
 
-// Linear init -> starting parameters, the problem with every corner that
-// can be evaluated there.
+// Linear init (or the warm start) -> starting parameters, the problem with
+// every corner that can be evaluated there.
 void Calibrator::initialise()
 {
-    choose_centre();
-    const LinearInit init = linear_start();
-    res_.warnings = init.warnings;
-    res_.linear_centre[0] = init.centre[0];
-    res_.linear_centre[1] = init.centre[1];
-    start_from(init);
-    if (spatial_) spatial_scale_ = spatial_scale(init.view_used, init.centre);
+    std::vector<bool> view_used;
+    if (options_.warm_start) {
+        view_used = start_warm(*options_.warm_start);
+    } else {
+        choose_centre();
+        const LinearInit init = linear_start();
+        res_.warnings = init.warnings;
+        start_from(init);
+        view_used = init.view_used;
+    }
+    res_.linear_centre[0] = centre_[0];
+    res_.linear_centre[1] = centre_[1];
+    if (spatial_) spatial_scale_ = spatial_scale(view_used, centre_);
     make_problem();
-    add_views(init.view_used);
+    add_views(view_used);
 }
 
 // Intrinsics: c from the init, S = I, q = 0, f and g from the init; the
-// poses from the init, as angle-axis and translation.
+// poses from the init.
 void Calibrator::start_from(const LinearInit& init)
 {
     layout_.rho_ref = init.rho_ref;
+    std::vector<double> x(layout_.size(), 0.0);
+    x[0] = init.centre[0];
+    x[1] = init.centre[1];
+    if (layout_.sensor_kind != AXC_SENSOR_IDENTITY) x[2] = 1.0;
+    std::copy(init.distortion.begin(), init.distortion.end(), x.begin() + layout_.sensor_size());
+    std::copy(init.viewpoint_shift.begin(), init.viewpoint_shift.end(),
+              x.begin() + layout_.sensor_size() + init.distortion.size());
+    centre_[0] = init.centre[0];
+    centre_[1] = init.centre[1];
+    set_start(x, init.poses);
+}
+
+// The warm start mapped into this layout (at its rho_ref, so the shared
+// coefficients are kept exactly); returns the views to use.
+std::vector<bool> Calibrator::start_warm(const WarmStart& w)
+{
+    const size_t J = obs_.views.size();
+    if (w.poses.size() != J || w.view_used.size() != J)
+        throw std::invalid_argument("calibrate: the warm start has " + std::to_string(w.poses.size()) +
+                                    " poses for " + std::to_string(J) + " views");
+    layout_.rho_ref = w.params.rho_ref;
+    centre_[0] = w.params.centre[0];
+    centre_[1] = w.params.centre[1];
+    set_start(layout_.pack(restricted_to(w.params, layout_)), w.poses);
+    return w.view_used;
+}
+
+// The intrinsics block from x (this layout's free parameters), each view's
+// pose as angle-axis and translation.
+void Calibrator::set_start(const std::vector<double>& x, const std::vector<Pose>& poses)
+{
     n_ = layout_.size();
     block_ = block_size_for(n_);
     x_.assign(block_, 0.0);
-    x_[0] = init.centre[0];
-    x_[1] = init.centre[1];
-    if (layout_.sensor_kind != AXC_SENSOR_IDENTITY) x_[2] = 1.0;
-    std::copy(init.distortion.begin(), init.distortion.end(), x_.begin() + layout_.sensor_size());
-    std::copy(init.viewpoint_shift.begin(), init.viewpoint_shift.end(),
-              x_.begin() + layout_.sensor_size() + init.distortion.size());
+    std::copy(x.begin(), x.end(), x_.begin());
     pose_.resize(obs_.views.size());
     for (size_t j = 0; j < pose_.size(); ++j) {
-        ceres::RotationMatrixToAngleAxis(ceres::RowMajorAdapter3x3(init.poses[j].R.data()), pose_[j].data());
-        std::copy(init.poses[j].t.begin(), init.poses[j].t.end(), pose_[j].begin() + 3);
+        ceres::RotationMatrixToAngleAxis(ceres::RowMajorAdapter3x3(poses[j].R.data()), pose_[j].data());
+        std::copy(poses[j].t.begin(), poses[j].t.end(), pose_[j].begin() + 3);
     }
     state_.layout = &layout_;
     state_.intrinsics = x_.data();
@@ -343,6 +392,11 @@ ceres::Solver::Options Calibrator::solver_options()
         if (res_.view_used[j]) so.linear_solver_ordering->AddElementToGroup(pose_[j].data(), 0);
     so.linear_solver_ordering->AddElementToGroup(x_.data(), 1);
     set_levenberg_marquardt(so);
+    if (options_.threads > 0) so.num_threads = options_.threads;
+    // Near the minimum (a warm start) or on request, the first step is
+    // Gauss-Newton's: Ceres's default radius (1e4) takes ~10 growing steps
+    // to get there (measured: the same minima, half the time).
+    if (options_.warm_start || options_.gauss_newton_start) so.initial_trust_region_radius = 1e8;
     return so;
 }
 
@@ -418,7 +472,7 @@ void Calibrator::covariance(double final_cost)
         ceres::Covariance::Options co;
         co.algorithm_type = algorithm;
         if (algorithm == ceres::DENSE_SVD) co.min_reciprocal_condition_number = 1e-24;
-        co.num_threads = std::max(1, (int)std::thread::hardware_concurrency());
+        co.num_threads = options_.threads > 0 ? options_.threads : std::max(1, (int)std::thread::hardware_concurrency());
         ceres::Covariance cov(co);
         ok = cov.Compute(pairs, problem_.get()) && cov.GetCovarianceBlock(x_.data(), x_.data(), C.data());
     }
@@ -512,13 +566,16 @@ CalibrationResult Calibrator::run()
         res_.warnings.push_back(std::to_string(rejected_) + " corners with reprojection error above " +
                                 fmt("%g", options_.outlier_px) + " px left out");
     stage("optimisation");
-    covariance(cost);
+    if (options_.uncertainty) covariance(cost);  // model selection: folds skip it
+    else res_.parameter_stddev.assign(n_, std::nan(""));
     stage("covariance");
     finish();
     return res_;
 }
 
 }  // namespace
+
+WarmStart warm_start_of(const CalibrationResult& r) { return {r.params, r.poses, r.view_used}; }
 
 CalibrationResult calibrate(const Observations& obs, const CalibrationOptions& options)
 {

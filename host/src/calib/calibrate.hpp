@@ -49,6 +49,19 @@ struct CalibrationResult {
     double centre_search_seconds = 0;  // search_centre: time of the search
 };
 
+// A start for calibrate() instead of the linear initialisation: a previous
+// fit's camera (of any layout calibrate() builds: its centre, sensor and the
+// powers the new layout shares are kept, the others start at 0) and one pose
+// per view of the observations (used where view_used).
+struct WarmStart {
+    axc_params params;
+    std::vector<Pose> poses;
+    std::vector<bool> view_used;
+};
+
+// The warm start of a result, for the same observations.
+WarmStart warm_start_of(const CalibrationResult& r);
+
 // Throws std::invalid_argument for bad options and std::runtime_error for
 // unusable observations (non-finite values, fewer than 6 corners, fewer than
 // 3 usable views, all corners collinear) or a failed solve.

@@ -9,6 +9,8 @@
 
 namespace axcam {
 
+struct WarmStart;  // calibrate.hpp
+
 // Tezaur et al.'s non-central model (even f and viewpoint shift g), its central
 // case (g = 0), or Scaramuzza's OCamCalib polynomial f0 + f2 t^2 + f3 t^3 + f4 t^4.
 enum class ModelKind { ocam, central, noncentral };
@@ -60,6 +62,11 @@ struct CalibrationOptions {
     double centre[2] = {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
     bool search_centre = false;        // find it first (distortion_centre.hpp; HB's criterion)
     bool refine = true;                // false: the linear start as the result (no Levenberg-Marquardt)
+    // model selection
+    const WarmStart* warm_start = nullptr;  // non-null: start there instead of the linear start
+    bool uncertainty = true;           // false: no covariance, no projection uncertainty (folds)
+    int threads = 0;                   // Ceres's threads; 0: all cores
+    bool gauss_newton_start = false;   // first step with a large trust region (warm starts: always)
 };
 
 // Throws std::invalid_argument("calibrate: ...") for options calibrate()

@@ -13,7 +13,10 @@
 
 #include "calib/calibrate.hpp"
 #include "calib/compare.hpp"
+#include "calib/model_selection.hpp"
+#include "calib/model_selection_table.hpp"
 #include "calib/result_gate.hpp"
+#include "core/format.hpp"
 #include "io/json_io.hpp"
 #include "report/report.hpp"
 #include "vision/board.hpp"
@@ -341,9 +344,43 @@ CalibrationOptions calibration_options(const Args& a)
     return o;
 }
 
-// --report REPORT.json: the options, the fit, each view and parameter.
+// Neither --model, --dist-order, --shift-order nor --linear-only: the data choose the model.
+static bool model_given(const Args& a)
+{
+    return a.has("model") || a.has("dist-order") || a.has("shift-order") || a.has("linear-only");
+}
+
+// The model search (docs/calibration.md, "Model choice"), its table printed:
+// o becomes the chosen candidate's options, started from its all-views fit
+// (*warm). False (and o untouched) for too few views to cross-validate.
+static bool choose_model(const Args& a, const Observations& obs, CalibrationOptions& o, ModelSelection& m,
+                         WarmStart& warm)
+{
+    SelectionOptions so;
+    so.folds = integer(a, "folds", so.folds, 2, 1000);
+    so.base = o;
+    so.restrict_sensor = a.has("sensor");
+    if ((int)obs.views.size() < so.folds + 2) {
+        std::printf("calibrate: %zu views are too few to choose the model by %d-fold cross-validation (at least "
+                    "%d); the default %s %d+%d %s\n", obs.views.size(), so.folds, so.folds + 2, to_string(o.model),
+                    o.dist_params, o.shift_params, to_string(o.sensor));
+        return false;
+    }
+    m = select_model(obs, so);
+    std::printf("calibrate: the model chosen by the data:\n%s", selection_table(m).c_str());
+    std::fflush(stdout);
+    const ScoredCandidate& c = m.table[m.chosen];
+    o = c.candidate.options(o);
+    warm = warm_start_of(c.fit);
+    o.warm_start = &warm;
+    return true;
+}
+
+// --report REPORT.json: the options, the fit, each view and parameter (and
+// the model search's table, if it ran).
 static void write_calibration_json(OutputSet& outputs, const std::string& path, const Observations& obs,
-                                   const CalibrationOptions& o, const CalibrationResult& r)
+                                   const CalibrationOptions& o, const CalibrationResult& r,
+                                   const ModelSelection* selection)
 {
     json views = json::array();
     for (size_t j = 0; j < obs.views.size(); ++j) {
@@ -371,14 +408,17 @@ static void write_calibration_json(OutputSet& outputs, const std::string& path, 
                          {"parameters", params},
                          {"projection_uncertainty", projection_uncertainty_json(r.projection_uncertainty)},
                          {"warnings", r.warnings}};
-    outputs.add(path, report.dump(2) + "\n");
+    json out = report;
+    if (selection) out["model_selection"] = selection_json(*selection);
+    outputs.add(path, out.dump(2) + "\n");
 }
 
 // The calibration's report (as axcam report, with its poses), staged in outputs.
 static ReportResult stage_report(const Observations& obs, const CalibrationResult& r, const std::string& dir,
-                                 OutputSet& outputs)
+                                 OutputSet& outputs, const ModelSelection* selection)
 {
     ReportInput in;
+    in.model_selection = selection;
     in.camera = &r.params;
     in.observations = &obs;
     in.result = &r;
@@ -399,17 +439,23 @@ int cmd_calibrate(const Args& a)
         return 0;
     }
     if (!a.has("output")) throw std::invalid_argument("calibrate: -o CAM.axc is required");
-    const CalibrationOptions o = calibration_options(a);
+    CalibrationOptions o = calibration_options(a);
+    ModelSelection m;
+    WarmStart warm;
+    const bool searched = !model_given(a) && choose_model(a, obs, o, m, warm);
+    const ModelSelection* selection = searched ? &m : nullptr;
     CalibrationResult r = calibrate(obs, o);
     gate(a, obs, o, r);
     for (const auto& w : r.warnings) std::fprintf(stderr, "calibrate: warning: %s\n", w.c_str());
     write_camera(outputs, r.params, a.get("output"));
-    if (a.has("report")) write_calibration_json(outputs, a.get("report"), obs, o, r);
+    if (a.has("report")) write_calibration_json(outputs, a.get("report"), obs, o, r, selection);
     ReportResult report;
-    if (a.has("report-dir")) report = stage_report(obs, r, a.get("report-dir"), outputs);
+    if (a.has("report-dir")) report = stage_report(obs, r, a.get("report-dir"), outputs, selection);
     outputs.commit();
-    std::printf("calibrate: %s, RMS %.4f px, %d iterations, %.2f s -> %s\n", to_string(o.model), r.rms_px,
-                r.iterations, r.seconds, a.get("output").c_str());
+    const std::string model = searched ? m.table[m.chosen].label : to_string(o.model);
+    std::printf("calibrate: %s, RMS %.4f px, %d iterations, %.2f s%s -> %s\n", model.c_str(), r.rms_px,
+                r.iterations, r.seconds, searched ? fmt(" (model search %.1f s)", m.seconds).c_str() : "",
+                a.get("output").c_str());
     if (!r.projection_uncertainty.empty())
         std::printf("calibrate: projection uncertainty (1 sigma, from the corners' noise): %s\n",
                     format_uncertainty(r.projection_uncertainty).c_str());

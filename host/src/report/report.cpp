@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "calib/model_selection_table.hpp"
 #include "io/output_set.hpp"
 #include "report/report_data.hpp"
 #include "report/report_figures.hpp"
@@ -30,6 +31,10 @@ ReportResult write_report(const ReportInput& in, const std::string& dir, OutputS
     const std::string json_path = file("report.json"), summary_path = file("summary.txt");
     out.json = report_json(d, out.files);
     out.summary = report_summary(d);
+    if (in.model_selection) {  // the model search's ranking
+        out.json["model_selection"] = selection_json(*in.model_selection);
+        out.summary += "\nmodel search:\n" + selection_table(*in.model_selection);
+    }
     for (const Flag& f : d.flags) out.flags.push_back(f.id);
     outputs.add(json_path, out.json.dump(2) + "\n");
     outputs.add(summary_path, out.summary);

@@ -17,6 +17,7 @@
 
 #include "axcam.h"
 #include "calib/calibrate.hpp"
+#include "calib/model_selection.hpp"
 #include "core/session.hpp"
 #include "io/output_set.hpp"
 
@@ -49,6 +50,7 @@ struct ReportInput {
     // (a linear start from the back-projected rays, then fit_pose).
     std::vector<Pose> poses;
     ReportThresholds thresholds;
+    const ModelSelection* model_selection = nullptr;  // the model search, if calibrate ran it: its table
 };
 
 struct ReportResult {

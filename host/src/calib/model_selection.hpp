@@ -1,0 +1,72 @@
+// model_selection.hpp — the model chosen by the data: a search over the
+// candidates (central / non-central, distortion orders 4-8, shift orders
+// 0-2, affine and homography sensor; Scaramuzza's model) scored by K-fold
+// leave-views-out cross-validation (compare.hpp's kernel), and the
+// one-standard-error rule: the candidate with the fewest parameters whose
+// held-out RMS is within one standard error of the best. Derivation, search
+// and timing: docs/calibration.md, "Model choice".
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "calib/calibrate.hpp"
+#include "calib/compare.hpp"
+#include "core/session.hpp"
+
+namespace axcam {
+
+// A point of the lattice (dist 4..8, shift 0..2: shift 0 is the central
+// model; sensor), or Scaramuzza's model (model ocam, the other fields unused).
+struct Candidate {
+    ModelKind model = ModelKind::noncentral;
+    int dist = 6, shift = 2;
+    SensorKind sensor = SensorKind::affine;
+
+    std::string label() const;   // "noncentral 6+2 affine", "central 6 homography", "ocam (Scaramuzza)"
+    int parameters() const;      // free intrinsics
+    CalibrationOptions options(const CalibrationOptions& base) const;  // base's cost, loss, ... kept
+    bool operator==(const Candidate& o) const;
+};
+
+struct SelectionOptions {
+    int folds = 5;
+    CalibrationOptions base;     // cost, loss, start, ... of every candidate
+    bool restrict_sensor = false;  // only base.sensor's candidates (and no ocam for homography)
+    double prune_ratio = 1.05;   // after the first two folds: held-out RMS above this x the best's
+                                 // on the same views ends a candidate's folds
+};
+
+struct ScoredCandidate {
+    Candidate candidate;
+    std::string label;
+    int parameters = 0;
+    double fit_rms_px = NAN;     // all views
+    double heldout_rms_px = NAN, heldout_se_px = NAN;  // over the folds run
+    // held-out RMS minus the best's on the same views, and its paired SE
+    double excess_px = NAN, excess_se_px = NAN;
+    int heldout_corners = 0, heldout_views = 0;
+    int folds_run = 0, folds_failed = 0;
+    bool pruned = false;         // folds stopped: clearly worse than the best
+    std::string error;           // the all-views fit failed: why
+    CalibrationResult fit;       // the all-views fit (no uncertainty)
+    bool scored() const { return error.empty() && !pruned; }
+};
+
+struct ModelSelection {
+    std::vector<ScoredCandidate> table;  // by held-out RMS, failed and pruned last
+    int best = -1, chosen = -1;          // indices into table; -1: nothing could be scored
+    std::string why;                     // "simplest within 1 SE of the best", ...
+    int folds = 0;
+    double seconds = 0;
+};
+
+// Throws std::invalid_argument for folds < 2, std::runtime_error for fewer
+// than folds + 2 views or if no candidate can be scored.
+ModelSelection select_model(const Observations& obs, const SelectionOptions& options);
+
+// The observations the candidates are fitted and scored on: the same corners
+// for every candidate.
+Observations observations_for_selection(const Observations& obs, const CalibrationOptions& base);
+
+}  // namespace axcam
