@@ -52,7 +52,7 @@ Observations observations_for_selection(const Observations& obs, const Calibrati
 
 namespace {
 
-constexpr int kMinDist = 4, kMaxDist = 8, kMaxShift = 2, kPruneFolds = 2;
+constexpr int kMinDist = 4, kMaxDist = 8, kPruneFolds = 2;
 
 Candidate lattice(int dist, int shift, SensorKind sensor)
 {
@@ -72,8 +72,10 @@ std::vector<Candidate> neighbours(const Candidate& c, const SelectionOptions& so
     const SensorKind other = c.sensor == SensorKind::affine ? SensorKind::homography : SensorKind::affine;
     for (int d : {-1, 1})
         if (c.dist + d >= kMinDist && c.dist + d <= kMaxDist) out.push_back(lattice(c.dist + d, c.shift, c.sensor));
-    for (int d : {-1, 1})
-        if (c.shift + d >= 0 && c.shift + d <= kMaxShift) out.push_back(lattice(c.dist, c.shift + d, c.sensor));
+    const std::vector<int>& g = so.shift_orders;
+    const auto at = std::find(g.begin(), g.end(), c.shift);
+    if (at != g.end() && at != g.begin()) out.push_back(lattice(c.dist, *(at - 1), c.sensor));
+    if (at != g.end() && at + 1 != g.end()) out.push_back(lattice(c.dist, *(at + 1), c.sensor));
     if (!so.restrict_sensor) out.push_back(lattice(c.dist, c.shift, other));
     return out;
 }
@@ -81,8 +83,9 @@ std::vector<Candidate> neighbours(const Candidate& c, const SelectionOptions& so
 std::vector<Candidate> starts(const SelectionOptions& so)
 {
     const SensorKind s = so.restrict_sensor ? so.base.sensor : SensorKind::affine;
-    std::vector<Candidate> out{lattice(6, 2, s), lattice(6, 0, s)};
-    if (!so.restrict_sensor) out.push_back(lattice(6, 2, SensorKind::homography));
+    const int g = so.shift_orders.back();
+    std::vector<Candidate> out{lattice(6, g, s), lattice(6, 0, s)};
+    if (!so.restrict_sensor) out.push_back(lattice(6, g, SensorKind::homography));
     if (!so.restrict_sensor || so.base.sensor == SensorKind::affine) out.push_back(Candidate{ModelKind::ocam, 4, 0});
     return out;
 }
@@ -97,6 +100,7 @@ private:
     void score(const std::vector<Candidate>& batch);
     void fit_all_views(const std::vector<size_t>& idx);
     void run_folds(const std::vector<size_t>& idx, int first, int last);
+    void prune_by_fit(const std::vector<size_t>& idx);
     void prune(const std::vector<size_t>& idx);
     const ScoredCandidate* warm_source(const Candidate& c) const;
     bool has(const Candidate& c) const;
@@ -209,6 +213,22 @@ void Search::prune(const std::vector<size_t>& idx)
         if (scored_[i].scored() && heldout_[i].rms_px(&first) > so_.prune_ratio * lowest) scored_[i].pruned = true;
 }
 
+// Before any fold: a fit RMS (an optimistic held-out RMS) above prune_ratio
+// x the lowest held-out RMS so far (or the batch's lowest fit RMS) is
+// clearly worse.
+void Search::prune_by_fit(const std::vector<size_t>& idx)
+{
+    double lowest = std::numeric_limits<double>::infinity();
+    for (size_t i = 0; i < scored_.size(); ++i) {
+        if (!scored_[i].scored()) continue;
+        const bool in_batch = std::find(idx.begin(), idx.end(), i) != idx.end();
+        const double rms = in_batch ? scored_[i].fit_rms_px : scored_[i].heldout_rms_px;
+        if (in_batch || heldout_[i].folds_failed == 0) lowest = std::min(lowest, rms);
+    }
+    for (size_t i : idx)
+        if (scored_[i].scored() && scored_[i].fit_rms_px > so_.prune_ratio * lowest) scored_[i].pruned = true;
+}
+
 void Search::score(const std::vector<Candidate>& batch)
 {
     std::vector<size_t> idx;
@@ -222,6 +242,7 @@ void Search::score(const std::vector<Candidate>& batch)
         heldout_.emplace_back(obs_.views.size());
     }
     fit_all_views(idx);
+    prune_by_fit(idx);
     run_folds(idx, 0, kPruneFolds);
     prune(idx);
     run_folds(idx, kPruneFolds, so_.folds);

@@ -33,6 +33,10 @@ struct SelectionOptions {
     int folds = 5;
     CalibrationOptions base;     // cost, loss, start, ... of every candidate
     bool restrict_sensor = false;  // only base.sensor's candidates (and no ocam for homography)
+    // The lattice's shift orders, ascending, 0 (central) first. Order 1 is
+    // left out by default: held-out views cannot tell it from order 2 (the
+    // pose re-fit absorbs its axial error), true poses can (docs/calibration.md).
+    std::vector<int> shift_orders{0, 2};
     double prune_ratio = 1.05;   // after the first two folds: held-out RMS above this x the best's
                                  // on the same views ends a candidate's folds
 };

@@ -26,7 +26,9 @@ std::string row_text(const ModelSelection& m, int i)
     if (!s.error.empty()) return line + "  failed: " + s.error + "\n";
     line += fmt(" %10.4f %10.4f +- %.4f %+10.5f +- %.5f %3d of %d", s.fit_rms_px, s.heldout_rms_px, s.heldout_se_px,
                 s.excess_px, s.excess_se_px, s.folds_failed, s.folds_run);
-    if (s.pruned) line += "  pruned: clearly worse after " + std::to_string(s.folds_run) + " folds";
+    if (s.pruned)
+        line += s.folds_run ? "  pruned: clearly worse after " + std::to_string(s.folds_run) + " folds"
+                            : std::string("  pruned: its fit RMS alone is clearly worse");
     if (i == m.chosen) line += "  <- chosen: " + m.why;
     else if (i == m.best) line += "  <- best";
     return line + "\n";
