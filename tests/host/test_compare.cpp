@@ -1,6 +1,7 @@
 // test_compare.cpp — `calibrate --compare`: leave-views-out cross-validation
 // picks the non-central model on the shifted lens and finds nothing to gain
 // from the shift on the central lens.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -13,6 +14,7 @@
 #include "axcam.h"
 #include "vision/board.hpp"
 #include "calib/compare.hpp"
+#include "calib/model_selection.hpp"
 #include "vision/detect.hpp"
 #include "io/json_io.hpp"
 #include "sim/synth.hpp"
@@ -102,11 +104,20 @@ void test_real_images(void**)
                 ref.heldout_corners);
     assert_int_equal(ref.folds_failed, 0);
     const auto rows = compare_models(d.observations, default_model_rows(), 5);
+    double best = HUGE_VAL;
     for (const auto& r : rows) {
         std::printf("  %-20s fit %.4f px, held-out %.4f px\n", r.label.c_str(), r.fit_rms_px, r.heldout_rms_px);
         assert_true(r.error.empty());
         assert_true(r.heldout_rms_px < ref.heldout_rms_px);  // measured 0.094-0.123 vs 0.271
+        best = std::min(best, r.heldout_rms_px);
     }
+    // The default (the model search) picks a model within 2 % of the best row.
+    const ModelSelection m = select_model(d.observations, SelectionOptions());
+    const ScoredCandidate& c = m.table[m.chosen];
+    std::printf("  model search: %s, held-out %.4f px (best --compare row %.4f px), %zu candidates, %.1f s\n",
+                c.label.c_str(), c.heldout_rms_px, best, m.table.size(), m.seconds);
+    assert_int_equal(c.folds_failed, 0);
+    assert_true(c.heldout_rms_px <= 1.02 * best);
 }
 
 void test_too_few_views(void**)

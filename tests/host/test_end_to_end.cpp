@@ -2,6 +2,7 @@
 // a 10 mm viewpoint shift (ground truth outside the fitted family): the
 // non-central model recovers the truth; central models show their bias.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <random>
 #include <cstdio>
@@ -11,6 +12,7 @@
 #include <Eigen/Dense>
 
 #include "calib/calibrate.hpp"
+#include "calib/model_selection.hpp"
 #include "report/eval.hpp"
 #include "core/model_math.hpp"
 #include "sim/synth.hpp"
@@ -79,21 +81,51 @@ void test_noncentral_recovers_truth(void**)
     for (const DepthStats& d : nc.eval.prediction) assert_true(d.error_px.mean < 0.3);
 }
 
-// Ten seeds, linear initialisation alone every time: the non-central fit stays
-// within 0.45 / 1.0 px on true corners (measured worst 0.40 / 0.86) and every
-// central fit is at least 10x worse (measured 13x at least). Under the
-// sanitizers three seeds.
+// The plain default, as `axcam calibrate OBS.json -o CAM.axc` runs it: the
+// model search (docs/calibration.md, "Model choice"), then the chosen model's
+// fit. On seeds 1-10: the per-seed bar (true corners at true poses mean <=
+// 0.2 px and max <= 0.5 px, directions within 85 deg <= 0.3 px) in at least
+// 8 of 10 seeds, the median over seeds of the true-pose mean <= 0.15 px, and
+// held-out views within 1.10x of the true lens's floor in every seed. Under
+// the sanitizers two seeds: the search ends on a non-central model near the floor.
 void test_ten_seeds(void**)
 {
-    for (uint64_t seed = 1; seed <= (kSanitizerBuild ? 3u : 10u); ++seed) {
-        std::printf("  seed %d\n", int(seed));
+    const int seeds = kSanitizerBuild ? 2 : 10;
+    std::vector<double> means;
+    int passed = 0;
+    double worst_floor = 0;
+    std::printf("  seed  chosen model               true-pose mean / max  dir<=85 max  held-out/floor  time\n");
+    for (int seed = 1; seed <= seeds; ++seed) {
         const SynthResult s = session(seed);
-        const Fit nc = fit(s, ModelKind::noncentral, 6, 2);
-        const Fit c6 = fit(s, ModelKind::central, 6, 0);
-        assert_true(nc.eval.true_pose_px.mean < 0.45);
-        assert_true(nc.eval.true_pose_px.max < 1.0);
-        assert_true(c6.eval.true_pose_px.mean > 10 * nc.eval.true_pose_px.mean);
+        const auto start = std::chrono::steady_clock::now();
+        const ModelSelection m = select_model(s.observations, SelectionOptions());
+        WarmStart warm;
+        const CalibrationResult r = calibrate(s.observations, chosen_options(m, CalibrationOptions(), &warm));
+        const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        const Evaluation e = evaluate(r.params, s.truth, s.observations, r.poses);
+        const bool pass = e.true_pose_px.mean <= 0.2 && e.true_pose_px.max <= 0.5 && e.directions_85deg_px.max <= 0.3;
+        const double floor_ratio = e.heldout_refit_px.mean / e.heldout_refit_truth_px.mean;
+        std::printf("  %4d  %-26s %8.3f / %.3f %12.3f %15.4f %5.1f s%s\n", seed, m.table[m.chosen].label.c_str(),
+                    e.true_pose_px.mean, e.true_pose_px.max, e.directions_85deg_px.max, floor_ratio, seconds,
+                    pass ? "" : "  (fails the bar)");
+        assert_true(m.table[m.chosen].candidate.model == ModelKind::noncentral);
+        assert_int_equal(m.table[m.chosen].folds_failed, 0);
+        assert_int_equal(e.true_pose_px.failed, 0);
+        means.push_back(e.true_pose_px.mean);
+        passed += pass;
+        worst_floor = std::max(worst_floor, floor_ratio);
     }
+    std::sort(means.begin(), means.end());
+    const double median = seeds % 2 ? means[seeds / 2] : 0.5 * (means[seeds / 2 - 1] + means[seeds / 2]);
+    std::printf("  the bar passed in %d of %d seeds; median true-pose mean %.3f px; worst held-out/floor %.4f\n",
+                passed, seeds, median, worst_floor);
+    if (kSanitizerBuild) {
+        assert_true(worst_floor < 1.25);
+        return;
+    }
+    assert_true(passed >= 8);
+    assert_true(median <= 0.15);
+    assert_true(worst_floor <= 1.10);
 }
 
 // The paper's warning: central fits reach almost the same RMS, yet their

@@ -45,6 +45,7 @@
 
 #include "axcam.h"
 #include "calib/calibrate.hpp"
+#include "calib/model_selection.hpp"
 #include "report/eval.hpp"
 #include "core/session.hpp"
 #include "sim/synth.hpp"
@@ -435,6 +436,32 @@ void print_table(const AxcamRun& a, const OpenCvRun& c)
 
 }  // namespace
 
+// The whole default run of `axcam calibrate OBS.json -o CAM.axc`: the model
+// search (all cores) and the chosen model's fit with its uncertainty, once
+// (it takes seconds), against OpenCV's best-of-3 single fit above.
+void print_default_run(const axcam::SynthResult& s, const OpenCvRun& c)
+{
+    const Clock::time_point t0 = Clock::now();
+    axcam::ModelSelection m;
+    axcam::CalibrationResult r;
+    try {
+        m = axcam::select_model(s.observations, axcam::SelectionOptions());
+        axcam::WarmStart warm;
+        r = axcam::calibrate(s.observations, axcam::chosen_options(m, axcam::CalibrationOptions(), &warm));
+    } catch (const std::exception& e) {
+        std::printf("\ndefault run (model search + final fit): failed: %s\n", e.what());
+        return;
+    }
+    const double seconds = seconds_since(t0);
+    const axcam::Evaluation e = axcam::evaluate(r.params, s.truth, s.observations, r.poses);
+    std::printf("\ndefault run (model search + final fit, %u thread(s)): %s chosen of %zu candidates, "
+                "%.2f s (search %.2f s); true corners mean/max %.3f / %.3f px\n",
+                std::max(1u, std::thread::hardware_concurrency()), m.table[m.chosen].label.c_str(), m.table.size(),
+                seconds, m.seconds, e.true_pose_px.mean, e.true_pose_px.max);
+    if (c.ok)
+        std::printf("ratio default run / OpenCV single fit (target <= 10): %.1f\n", seconds / c.best_s);
+}
+
 int main()
 {
     cv::setNumThreads(1);
@@ -465,5 +492,6 @@ int main()
     run_opencv(s, theta, c);
     print_runs(s, a, c);
     print_table(a, c);
+    print_default_run(s, c);
     return 0;
 }

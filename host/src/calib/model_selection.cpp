@@ -336,6 +336,15 @@ ModelSelection Search::run()
 
 }  // namespace
 
+CalibrationOptions chosen_options(const ModelSelection& m, const CalibrationOptions& base, WarmStart* warm)
+{
+    const ScoredCandidate& c = m.table.at(m.chosen);
+    CalibrationOptions o = c.candidate.options(base);
+    *warm = warm_start_of(c.fit);
+    o.warm_start = warm;
+    return o;
+}
+
 ModelSelection select_model(const Observations& obs, const SelectionOptions& options)
 {
     check_folds(obs, options.folds, "model selection");

@@ -69,6 +69,10 @@ struct ModelSelection {
 // than folds + 2 views or if no candidate can be scored.
 ModelSelection select_model(const Observations& obs, const SelectionOptions& options);
 
+// The options of the chosen candidate (base's cost, loss, ... kept), started
+// from its all-views fit: *warm, which must outlive them.
+CalibrationOptions chosen_options(const ModelSelection& m, const CalibrationOptions& base, WarmStart* warm);
+
 // The observations the candidates are fitted and scored on: the same corners
 // for every candidate.
 Observations observations_for_selection(const Observations& obs, const CalibrationOptions& base);

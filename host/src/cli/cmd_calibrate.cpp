@@ -369,10 +369,7 @@ static bool choose_model(const Args& a, const Observations& obs, CalibrationOpti
     m = select_model(obs, so);
     std::printf("calibrate: the model chosen by the data:\n%s", selection_table(m).c_str());
     std::fflush(stdout);
-    const ScoredCandidate& c = m.table[m.chosen];
-    o = c.candidate.options(o);
-    warm = warm_start_of(c.fit);
-    o.warm_start = &warm;
+    o = chosen_options(m, o, &warm);
     return true;
 }
 
