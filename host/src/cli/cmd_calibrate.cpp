@@ -34,7 +34,15 @@ const char* const calibrate_help =
     "         -o CAM.axc [--report REPORT.json] [--report-dir DIR] [--compare [--folds N]] [--force]\n"
     "       axcam calibrate --rig (OBS_0.json OBS_1.json ... | SESSION_DIR) [--rig-frame K]\n"
     "         [the model options above] -o OUTDIR [--force]\n"
-    "  Linear initialisation (Tezaur et al. 4.1) and Levenberg-Marquardt (Ceres). Prints the\n"
+    "  Linear initialisation (Tezaur et al. 4.1) and Levenberg-Marquardt (Ceres). Without\n"
+    "  --model, --dist-order, --shift-order or --linear-only the model is chosen by the data:\n"
+    "  candidates (central / non-central, 4-8 distortion terms, 0 or 2 shift terms, affine or\n"
+    "  homography sensor, Scaramuzza's) scored by 5-fold leave-views-out cross-validation (poses\n"
+    "  of the left-out views re-fitted), the one with the fewest parameters whose held-out RMS\n"
+    "  is within one standard error of the lowest; the ranking is printed and kept in --report\n"
+    "  and --report-dir (docs/calibration.md, \"Model choice\"); --sensor alone restricts the\n"
+    "  candidates to that sensor, --folds N sets the folds. Fewer than N + 2 views: the default\n"
+    "  model below. Prints the\n"
     "  RMS and the projection uncertainty: the pixel error (1 sigma) that the corners' noise\n"
     "  leaves in projecting points at 0.3 m, 1 m and infinity (docs/calibration.md)\n"
     "  A failed calibration is not written (exit 1, the reasons printed): an RMS far above the\n"
@@ -56,11 +64,12 @@ const char* const calibrate_help =
     "  --centre image|search|U,V  distortion centre of the linear start: the image centre\n"
     "                (default), searched (docs/distortion-centre.md) or given in px\n"
     "  --linear-only the linear start is the result (no Levenberg-Marquardt)\n"
-    "  --model       noncentral (default): even distortion + viewpoint shift;\n"
-    "                central: even distortion; ocam: Scaramuzza/Matlab f0+f2r^2+f3r^3+f4r^4\n"
+    "  --model       forces one model: noncentral (with --dist-order/--shift-order alone too):\n"
+    "                even distortion + viewpoint shift; central: even distortion;\n"
+    "                ocam: Scaramuzza/Matlab f0+f2r^2+f3r^3+f4r^4\n"
     "  --dist-order  number of even distortion terms f0, f2, ... (6)\n"
     "  --shift-order number of viewpoint-shift terms g2, g4, ... (2; 0 for central)\n"
-    "  --sensor      homography (default; Tezaur eq. 5) or affine\n"
+    "  --sensor      homography (Tezaur eq. 5; the forced model's default) or affine\n"
     "  --outliers PX drop corners with a residual above PX pixels and solve again\n"
     "  --images DIR --board SPEC  detect the chart in DIR's images first (as axcam detect);\n"
     "                the observations go to DIR/observations.json unless --observations FILE;\n"
@@ -243,7 +252,7 @@ static void cmd_compare(const Args& a, const Observations& obs, SensorKind senso
         const axc_params ref = read_camera(a.get("reference"));
         results.push_back(fixed_camera_row(obs, ref, "reference " + std::filesystem::path(a.get("reference")).filename().string()));
     }
-    std::printf("%-24s %6s %12s %16s\n", "model", "params", "fit RMS px", "held-out RMS px");
+    std::printf("%-24s %6s %12s %16s %9s\n", "model", "params", "fit RMS px", "held-out RMS px", "+- SE");
     json table = json::array();
     int best = -1;
     for (size_t i = 0; i < results.size(); ++i) {
@@ -253,12 +262,14 @@ static void cmd_compare(const Args& a, const Observations& obs, SensorKind senso
             table.push_back({{"model", r.label}, {"error", r.error}});
             continue;
         }
-        std::printf("%-24s %6d %12.4f %16.4f%s\n", r.label.c_str(), r.parameters, r.fit_rms_px, r.heldout_rms_px,
-                    r.folds_failed ? "  (some folds failed)" : "");
+        std::printf("%-24s %6d %12.4f %16.4f %9.4f%s\n", r.label.c_str(), r.parameters, r.fit_rms_px,
+                    r.heldout_rms_px, r.heldout_se_px,
+                    r.folds_failed ? ("  (" + std::to_string(r.folds_failed) + " folds failed)").c_str() : "");
         table.push_back({{"model", r.label},
                          {"parameters", r.parameters},
                          {"fit_rms_px", r.fit_rms_px},
                          {"heldout_rms_px", r.heldout_rms_px},
+                         {"heldout_se_px", r.heldout_se_px},
                          {"heldout_corners", r.heldout_corners},
                          {"folds_failed", r.folds_failed}});
         if (i < rows.size() && std::isfinite(r.heldout_rms_px) &&
