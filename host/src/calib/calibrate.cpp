@@ -16,6 +16,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <thread>
@@ -25,6 +26,7 @@
 
 #include "calib/chart_costs.hpp"
 #include "calib/distortion_centre.hpp"
+#include "calib/gross_errors.hpp"
 #include "calib/hb_calibration.hpp"
 #include "calib/linear_init.hpp"
 #include "calib/rcc_calibration.hpp"
@@ -142,7 +144,7 @@ private:
     void make_problem();
     void add_views(const std::vector<bool>& view_used);
     // which corners and views are in the problem
-    bool evaluates(size_t j, size_t i, double* reprojection_px);
+    bool evaluates(size_t j, size_t i, double* reprojection_px, double residual[2] = nullptr);
     void set_active(size_t j, size_t i, bool on);
     void drop_view(size_t j);
     size_t active_corners() const;
@@ -150,7 +152,10 @@ private:
     // the solves and the result
     ceres::Solver::Options solver_options();
     double solve(const char* what);
-    int select_corners(bool outliers);
+    bool robust() const { return !(options_.outlier_px > 0) && options_.drop_gross_errors; }
+    std::vector<std::vector<double>> drop_scores(bool isolated);
+    double drop_limit(const std::vector<std::vector<double>>& scores);
+    int select_corners();
     void covariance(double final_cost);
     void finish();
 
@@ -168,7 +173,8 @@ private:
     std::unique_ptr<ceres::LossFunction> loss_;
     std::unique_ptr<ceres::Problem> problem_;
     std::vector<std::vector<ceres::ResidualBlockId>> active_;  // per corner; null: not in the problem
-    size_t rejected_ = 0;                     // corners beyond outlier_px at the last selection
+    size_t rejected_ = 0;                     // corners dropped at the last selection
+    std::vector<double> spacing_;             // grid_spacing_px of each used view, at drop_scores
     CalibrationResult res_;
 };
 
@@ -340,7 +346,7 @@ void Calibrator::add_views(const std::vector<bool>& view_used)
 
 // Can corner i of view j be evaluated (by the chosen cost) at the current
 // parameters? reprojection_px: its reprojection error, if it can be projected.
-bool Calibrator::evaluates(size_t j, size_t i, double* reprojection_px)
+bool Calibrator::evaluates(size_t j, size_t i, double* reprojection_px, double residual[2])
 {
     const Corner& c = obs_.views[j].corners[i];
     double r[2];
@@ -348,6 +354,7 @@ bool Calibrator::evaluates(size_t j, size_t i, double* reprojection_px)
     if (!ReprojectionCost{&state_, c, -1.0}(x_.data(), pose_[j].data(), r)) return false;
     if (!std::isfinite(r[0]) || !std::isfinite(r[1])) return false;
     if (reprojection_px) *reprojection_px = std::hypot(r[0], r[1]);
+    if (residual) residual[0] = r[0], residual[1] = r[1];
     return true;
 }
 
@@ -421,25 +428,95 @@ double Calibrator::solve(const char* what)
     return summary.final_cost;
 }
 
-// After a solve: every corner of a used view that can be evaluated (and, with
-// outlier rejection, reprojects within outlier_px) is in the problem, the
-// others are not. Returns how many corners changed.
-int Calibrator::select_corners(bool outliers)
+// Per used view and corner, what is compared with the drop limit: the
+// reprojection error, or with `isolated` its part not shared with the
+// neighbours (gross_errors.hpp); NaN where the corner cannot be evaluated.
+std::vector<std::vector<double>> Calibrator::drop_scores(bool isolated)
 {
+    std::vector<std::vector<double>> scores(pose_.size());
+    for (size_t j = 0; j < pose_.size(); ++j) {
+        if (!res_.view_used[j]) continue;
+        std::vector<ChartResidual> view;
+        std::vector<size_t> index;
+        scores[j].assign(active_[j].size(), std::nan(""));
+        for (size_t i = 0; i < active_[j].size(); ++i) {
+            double e = 0, r[2];
+            if (!evaluates(j, i, &e, r)) continue;
+            scores[j][i] = e;
+            const Corner& c = obs_.views[j].corners[i];
+            view.push_back({c.X, c.Y, r[0], r[1], c.u, c.v});
+            index.push_back(i);
+        }
+        if (!isolated) continue;
+        if (view.size() >= 2) spacing_.push_back(grid_spacing_px(view));
+        const std::vector<double> d = isolated_residuals(view);
+        for (size_t k = 0; k < d.size(); ++k) scores[j][index[k]] = d[k];
+    }
+    return scores;
+}
+
+// The score above which a corner is dropped: outlier_px if given; else, with
+// drop_gross_errors, k sigma of the isolated residuals at the current fit
+// (gross_errors.hpp, over every corner of the used views that can be
+// evaluated, those already dropped included, so the scale does not shrink
+// round by round); infinity for none. Throws if the corners are mostly
+// wrong: more above the threshold than can be gross errors, or a sigma that
+// is a sizeable part of the chart's squares.
+double Calibrator::drop_limit(const std::vector<std::vector<double>>& scores)
+{
+    if (options_.outlier_px > 0) return res_.dropped_above_px = options_.outlier_px;
+    if (!robust()) return std::numeric_limits<double>::infinity();
+    std::vector<double> norms;
+    for (const auto& view : scores)
+        for (double d : view)
+            if (std::isfinite(d)) norms.push_back(d);
+    const GrossErrorRule rule;
+    const GrossErrorThreshold t = gross_error_threshold(norms, rule);
+    res_.residual_sigma_px = t.sigma_px;
+    res_.dropped_above_px = t.threshold_px;
+    const std::string fix = "; --outliers PX drops the corners above PX px, --outliers none fits every corner";
+    if (t.too_many)
+        throw std::runtime_error("calibrate: " + std::to_string(t.above) + " of " + std::to_string(norms.size()) +
+                                 " corners lie above the gross-error threshold " + fmt("%.2f", t.threshold_px) +
+                                 " px (" + fmt("%g", rule.k_sigma) + " sigma, sigma " + fmt("%.3f", t.sigma_px) +
+                                 " px): more than " + fmt("%g", 100 * rule.max_fraction) +
+                                 " % cannot all be gross errors (wrong corners in bulk, or a model far too simple "
+                                 "for the lens)" + fix);
+    const double spacing = quantile(spacing_, 0.5);
+    spacing_.clear();
+    if (t.sigma_px > rule.max_sigma_of_spacing * spacing)
+        throw std::runtime_error("calibrate: the corners scatter about the fit with sigma " + fmt("%.2f", t.sigma_px) +
+                                 " px, more than " + fmt("%g", rule.max_sigma_of_spacing) +
+                                 " x the chart's grid spacing in the image (" + fmt("%.1f", spacing) +
+                                 " px): most corners are not where the chart's are" + fix);
+    return t.threshold_px;
+}
+
+// After a solve: every corner of a used view that can be evaluated and
+// scores within drop_limit() is in the problem, the others are not.
+// Returns how many corners changed.
+int Calibrator::select_corners()
+{
+    const std::vector<std::vector<double>> scores = drop_scores(robust());
+    const double limit = drop_limit(scores);
     int changed = 0;
     size_t rejected = 0;
+    res_.corner_dropped.assign(pose_.size(), {});
     for (size_t j = 0; j < pose_.size(); ++j) {
+        res_.corner_dropped[j].assign(active_[j].size(), false);
         if (!res_.view_used[j]) continue;
         std::vector<bool> want(active_[j].size());
         size_t kept = 0;
         for (size_t i = 0; i < want.size(); ++i) {
-            double e = 0;
-            want[i] = evaluates(j, i, &e) && !(outliers && e > options_.outlier_px);
-            if (outliers && !want[i]) ++rejected;
+            const bool evaluated = std::isfinite(scores[j][i]);
+            res_.corner_dropped[j][i] = evaluated && scores[j][i] > limit;
+            want[i] = evaluated && !res_.corner_dropped[j][i];
+            rejected += res_.corner_dropped[j][i];
             kept += want[i];
         }
         if (kept < 4) {
             drop_view(j);
+            res_.corner_dropped[j].assign(active_[j].size(), false);
             res_.warnings.push_back("view '" + obs_.views[j].name + "' dropped: fewer than 4 usable corners");
             ++changed;
             continue;
@@ -451,7 +528,7 @@ int Calibrator::select_corners(bool outliers)
         }
     }
     if (used_views() < 3) throw std::runtime_error("calibrate: fewer than 3 usable views left");
-    if (outliers) rejected_ = rejected;
+    rejected_ = rejected;
     return changed;
 }
 
@@ -558,10 +635,11 @@ CalibrationResult Calibrator::run()
     }
     double cost = solve("Levenberg-Marquardt");
     // Bring back corners that were outside the initial valid radius, drop
-    // outliers; re-solve until the set of corners settles.
+    // gross errors (or those above outlier_px); re-solve until the set of
+    // corners settles.
     const bool outliers = options_.outlier_px > 0;
-    for (int round = 0; round < 5 && select_corners(outliers) > 0; ++round)
-        cost = solve(outliers ? "re-solve without outliers" : "re-solve with every corner");
+    for (int round = 0; round < 8 && select_corners() > 0; ++round)
+        cost = solve(rejected_ ? "re-solve without gross errors" : "re-solve with every corner");
     if (outliers)
         res_.warnings.push_back(std::to_string(rejected_) + " corners with reprojection error above " +
                                 fmt("%g", options_.outlier_px) + " px left out");

@@ -67,6 +67,11 @@ struct CalibrationOptions {
     bool uncertainty = true;           // false: no covariance, no projection uncertainty (folds)
     int threads = 0;                   // Ceres's threads; 0: all cores
     bool gauss_newton_start = false;   // first step with a large trust region (warm starts: always)
+    // robust by default
+    // Drop gross corner errors found by a robust scale estimate of the
+    // residuals, iterated (docs/calibration.md, "Gross errors"); ignored when
+    // outlier_px > 0 (the fixed threshold wins).
+    bool drop_gross_errors = true;
 };
 
 // Throws std::invalid_argument("calibrate: ...") for options calibrate()

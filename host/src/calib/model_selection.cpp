@@ -39,15 +39,33 @@ CalibrationOptions Candidate::options(const CalibrationOptions& base) const
     return o;
 }
 
+Candidate lattice_reference()
+{
+    Candidate c;  // non-central 6+2 affine
+    return c;
+}
+
 bool Candidate::operator==(const Candidate& o) const
 {
     if (model == ModelKind::ocam || o.model == ModelKind::ocam) return model == o.model;
     return dist == o.dist && shift == o.shift && sensor == o.sensor;
 }
 
-Observations observations_for_selection(const Observations& obs, const CalibrationOptions& /*base*/)
+Observations observations_for_selection(const Observations& obs, const CalibrationOptions& base)
 {
-    return obs;
+    if (!base.drop_gross_errors && !(base.outlier_px > 0)) return obs;
+    CalibrationOptions o = lattice_reference().options(base);
+    o.uncertainty = false;
+    o.progress = false;
+    const CalibrationResult r = calibrate(obs, o);
+    Observations clean = obs;
+    for (size_t j = 0; j < clean.views.size() && j < r.corner_dropped.size(); ++j) {
+        std::vector<Corner> kept;
+        for (size_t i = 0; i < obs.views[j].corners.size(); ++i)
+            if (i >= r.corner_dropped[j].size() || !r.corner_dropped[j][i]) kept.push_back(obs.views[j].corners[i]);
+        clean.views[j].corners = std::move(kept);
+    }
+    return clean;
 }
 
 namespace {
@@ -348,7 +366,14 @@ CalibrationOptions chosen_options(const ModelSelection& m, const CalibrationOpti
 ModelSelection select_model(const Observations& obs, const SelectionOptions& options)
 {
     check_folds(obs, options.folds, "model selection");
-    return Search(obs, options).run();
+    const Observations clean = observations_for_selection(obs, options.base);
+    SelectionOptions so = options;
+    so.base.drop_gross_errors = false;  // every candidate on the same corners
+    so.base.outlier_px = 0;
+    ModelSelection m = Search(clean, so).run();
+    for (size_t j = 0; j < obs.views.size(); ++j)
+        m.corners_left_out += int(obs.views[j].corners.size() - clean.views[j].corners.size());
+    return m;
 }
 
 }  // namespace axcam

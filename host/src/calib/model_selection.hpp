@@ -63,18 +63,28 @@ struct ModelSelection {
     std::string why;                     // "simplest within 1 SE of the best", ...
     int folds = 0;
     double seconds = 0;
+    int corners_left_out = 0;            // gross errors by the reference fit: no candidate saw them
 };
 
-// Throws std::invalid_argument for folds < 2, std::runtime_error for fewer
-// than folds + 2 views or if no candidate can be scored.
+// On observations_for_selection(obs, options.base), each candidate without
+// dropping corners. Throws std::invalid_argument for folds < 2,
+// std::runtime_error for fewer than folds + 2 views or if no candidate can be
+// scored. The final fit: calibrate(obs, chosen_options(...)), which drops
+// the gross errors again and reports them.
 ModelSelection select_model(const Observations& obs, const SelectionOptions& options);
 
 // The options of the chosen candidate (base's cost, loss, ... kept), started
 // from its all-views fit: *warm, which must outlive them.
 CalibrationOptions chosen_options(const ModelSelection& m, const CalibrationOptions& base, WarmStart* warm);
 
-// The observations the candidates are fitted and scored on: the same corners
-// for every candidate.
+// The reference fit's model (non-central 6+2 affine): it decides which
+// corners are gross errors for every candidate.
+Candidate lattice_reference();
+
+// The observations the candidates are fitted and scored on, the same corners
+// for every candidate: obs without the corners the reference fit (base's
+// drop_gross_errors or outlier_px) drops; obs itself if base drops none.
+// The search then fits each candidate with dropping off (select_model).
 Observations observations_for_selection(const Observations& obs, const CalibrationOptions& base);
 
 }  // namespace axcam

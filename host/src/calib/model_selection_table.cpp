@@ -44,6 +44,9 @@ std::string selection_table(const ModelSelection& m)
     out += fmt("(px; %d-fold leave-views-out cross-validation, poses of the left-out views re-fitted; SE over the "
                "held-out views, \"vs best\" paired over the same views; %zu candidates in %.1f s)\n",
                m.folds, m.table.size(), m.seconds);
+    if (m.corners_left_out)
+        out += fmt("(%d corners the reference fit, %s, found to be gross errors were left out of every candidate)\n",
+                   m.corners_left_out, lattice_reference().label().c_str());
     return out;
 }
 
@@ -80,6 +83,7 @@ nlohmann::json selection_json(const ModelSelection& m)
             {"chosen", m.table[m.chosen].label},
             {"why", m.why},
             {"seconds", m.seconds},
+            {"corners_left_out", m.corners_left_out},
             {"candidates", rows}};
 }
 
