@@ -274,7 +274,8 @@ Run run(const std::string& args) { return run_axcam(args); }
 
 bool contains(const Run& r, const std::string& s) { return r.out.find(s) != std::string::npos; }
 
-// --centre 0,0 on a good session (seed 3) converges to RMS ~174 px: exit 1,
+// --centre 0,0 on a good session (seed 3) converges to RMS ~174 px for the
+// forced non-central model (the default's search finds a good one): exit 1,
 // the reasons, nothing written; with --force written, the reasons as
 // warnings in the report; the same session with the image centre passes.
 void test_calibrate_refuses_a_garbage_model(void**)
@@ -282,7 +283,8 @@ void test_calibrate_refuses_a_garbage_model(void**)
     const TempDir d;
     assert_int_equal(run("synth --seed 3 -o " + d.file("s")).status, 0);
     const std::string obs = d.file("s/observations.json");
-    Run r = run("calibrate " + obs + " --centre 0,0 -o " + d.file("bad.axc") + " --report " + d.file("bad.json"));
+    Run r = run("calibrate " + obs + " --model noncentral --centre 0,0 -o " + d.file("bad.axc") + " --report " +
+                d.file("bad.json"));
     std::printf("%s", r.out.c_str());
     assert_int_equal(r.status, 1);
     assert_true(contains(r, "calibrate: failed: RMS "));
@@ -291,7 +293,8 @@ void test_calibrate_refuses_a_garbage_model(void**)
     assert_false(fs::exists(d.file("bad.axc")));
     assert_false(fs::exists(d.file("bad.json")));
 
-    r = run("calibrate " + obs + " --centre 0,0 --force -o " + d.file("bad.axc") + " --report " + d.file("bad.json"));
+    r = run("calibrate " + obs + " --model noncentral --centre 0,0 --force -o " + d.file("bad.axc") + " --report " +
+            d.file("bad.json"));
     assert_int_equal(r.status, 0);
     assert_true(contains(r, "calibrate: warning: RMS "));
     assert_true(fs::exists(d.file("bad.axc")));

@@ -70,7 +70,7 @@ Observations observations_for_selection(const Observations& obs, const Calibrati
 
 namespace {
 
-constexpr int kMinDist = 4, kMaxDist = 8, kPruneFolds = 2;
+constexpr int kMinDist = 4, kMaxDist = 8, kPruneFolds = 2, kMaxRefits = 3;
 
 Candidate lattice(int dist, int shift, SensorKind sensor)
 {
@@ -86,7 +86,7 @@ Candidate lattice(int dist, int shift, SensorKind sensor)
 std::vector<Candidate> neighbours(const Candidate& c, const SelectionOptions& so)
 {
     std::vector<Candidate> out;
-    if (c.model == ModelKind::ocam) return out;
+    if (c.model == ModelKind::ocam) return {lattice(kMinDist, 0, SensorKind::affine)};  // its nearest: f0, f2, f4, f6
     const SensorKind other = c.sensor == SensorKind::affine ? SensorKind::homography : SensorKind::affine;
     for (int d : {-1, 1})
         if (c.dist + d >= kMinDist && c.dist + d <= kMaxDist) out.push_back(lattice(c.dist + d, c.shift, c.sensor));
@@ -124,12 +124,14 @@ private:
     bool has(const Candidate& c) const;
     int best() const;
     int chosen(int best) const;
-    std::vector<Candidate> next_round() const;
+    std::vector<Candidate> unconverged();
+    std::vector<Candidate> next_round();
 
     const Observations& obs_;
     const SelectionOptions& so_;
     std::vector<ScoredCandidate> scored_;
     std::vector<HeldOut> heldout_;
+    std::vector<Candidate> refitted_;  // one entry per re-fit (unconverged)
 };
 
 bool Search::has(const Candidate& c) const
@@ -307,11 +309,40 @@ int Search::chosen(int b) const
     return c;
 }
 
-// The unscored neighbours of the best, and those of the chosen with fewer
-// parameters than it.
-std::vector<Candidate> Search::next_round() const
+// A candidate whose fit RMS is above a neighbour's with fewer parameters
+// (which it contains, so it can fit at least as well) did not converge: it
+// leaves the table to be fitted again, now also from that neighbour's fit
+// (at most kMaxRefits times: a better neighbour may come later).
+std::vector<Candidate> Search::unconverged()
 {
     std::vector<Candidate> out;
+    for (size_t i = 0; i < scored_.size();) {
+        const ScoredCandidate& x = scored_[i];
+        const std::vector<Candidate> n = neighbours(x.candidate, so_);
+        const bool behind = x.error.empty() &&
+                            std::count(refitted_.begin(), refitted_.end(), x.candidate) < kMaxRefits &&
+                            std::any_of(scored_.begin(), scored_.end(), [&](const ScoredCandidate& y) {
+                                return y.error.empty() && y.parameters < x.parameters &&
+                                       std::find(n.begin(), n.end(), y.candidate) != n.end() &&
+                                       x.fit_rms_px > 1.001 * y.fit_rms_px;
+                            });
+        if (!behind) {
+            ++i;
+            continue;
+        }
+        out.push_back(x.candidate);
+        refitted_.push_back(x.candidate);
+        scored_.erase(scored_.begin() + i);
+        heldout_.erase(heldout_.begin() + i);
+    }
+    return out;
+}
+
+// The unconverged candidates again, the unscored neighbours of the best, and
+// those of the chosen with fewer parameters than it.
+std::vector<Candidate> Search::next_round()
+{
+    std::vector<Candidate> out = unconverged();
     auto add = [&](const Candidate& c) {
         if (!has(c) && std::find(out.begin(), out.end(), c) == out.end()) out.push_back(c);
     };
