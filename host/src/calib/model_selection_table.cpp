@@ -24,7 +24,7 @@ std::string row_text(const ModelSelection& m, int i)
     const ScoredCandidate& s = m.table[i];
     std::string line = fmt("%-26s %6d", s.label.c_str(), s.parameters);
     if (!s.error.empty()) return line + "  failed: " + s.error + "\n";
-    line += fmt(" %10.4f %10.4f +- %.4f %+10.5f +- %.5f %3d of %d", s.fit_rms_px, s.heldout_rms_px, s.heldout_se_px,
+    line += fmt(" %10.4f %10.4f +- %.4f %+10.5f +- %.5f %5d of %d", s.fit_rms_px, s.heldout_rms_px, s.heldout_se_px,
                 s.excess_px, s.excess_se_px, s.folds_failed, s.folds_run);
     if (s.pruned)
         line += s.folds_run ? "  pruned: clearly worse after " + std::to_string(s.folds_run) + " folds"
@@ -38,11 +38,12 @@ std::string row_text(const ModelSelection& m, int i)
 
 std::string selection_table(const ModelSelection& m)
 {
-    std::string out = fmt("%-26s %6s %10s %21s %22s %8s\n", "model", "params", "fit RMS", "held-out RMS +- SE",
-                          "vs best +- SE", "failed");
+    std::string out = fmt("%-26s %6s %10s %21s %22s %11s\n", "model", "params", "fit RMS", "held-out RMS +- SE",
+                          "vs best +- SE", "folds lost");
     for (int i = 0; i < (int)m.table.size(); ++i) out += row_text(m, i);
     out += fmt("(px; %d-fold leave-views-out cross-validation, poses of the left-out views re-fitted; SE over the "
-               "held-out views, \"vs best\" paired over the same views; %zu candidates in %.1f s)\n",
+               "held-out views, \"vs best\" paired over the same views; folds lost: both fits threw; %zu candidates in "
+               "%.1f s)\n",
                m.folds, m.table.size(), m.seconds);
     if (m.corners_left_out)
         out += fmt("(%d corners the reference fit, %s, found to be gross errors were left out of every candidate)\n",
