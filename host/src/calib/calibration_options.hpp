@@ -9,6 +9,8 @@
 
 namespace axcam {
 
+struct WarmStart;  // calibrate.hpp
+
 // Tezaur et al.'s non-central model (even f and viewpoint shift g), its central
 // case (g = 0), or Scaramuzza's OCamCalib polynomial f0 + f2 t^2 + f3 t^3 + f4 t^4.
 enum class ModelKind { ocam, central, noncentral };
@@ -64,6 +66,11 @@ struct CalibrationOptions {
     // spatial cost (25) first (cheap iterations from the linear start), then
     // polish with (24); docs/calibration.md, section 2.
     bool spatial_first_stage = false;
+    // model selection
+    const WarmStart* warm_start = nullptr;  // non-null: start there instead of the linear start
+    bool uncertainty = true;           // false: no covariance, no projection uncertainty (folds)
+    int threads = 0;                   // Ceres's threads; 0: all cores
+    bool gauss_newton_start = false;   // first step with a large trust region (warm starts: always)
     // robust by default
     // Drop gross corner errors found by a robust scale estimate of the
     // residuals, iterated (docs/calibration.md, "Gross errors"); ignored when

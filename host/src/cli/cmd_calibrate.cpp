@@ -14,7 +14,10 @@
 #include "calib/calibrate.hpp"
 #include "calib/compare.hpp"
 #include "calib/dropped_corners.hpp"
+#include "calib/model_selection.hpp"
+#include "calib/model_selection_table.hpp"
 #include "calib/result_gate.hpp"
+#include "core/format.hpp"
 #include "io/json_io.hpp"
 #include "report/report.hpp"
 #include "vision/board.hpp"
@@ -32,7 +35,15 @@ const char* const calibrate_help =
     "         -o CAM.axc [--report REPORT.json] [--report-dir DIR] [--compare [--folds N]] [--force]\n"
     "       axcam calibrate --rig (OBS_0.json OBS_1.json ... | SESSION_DIR) [--rig-frame K]\n"
     "         [the model options above] -o OUTDIR [--force]\n"
-    "  Linear initialisation (Tezaur et al. 4.1) and Levenberg-Marquardt (Ceres). Prints the\n"
+    "  Linear initialisation (Tezaur et al. 4.1) and Levenberg-Marquardt (Ceres). Without\n"
+    "  --model, --dist-order, --shift-order or --linear-only the model is chosen by the data:\n"
+    "  candidates (central / non-central, 4-8 distortion terms, 0 or 2 shift terms, affine or\n"
+    "  homography sensor, Scaramuzza's) scored by 5-fold leave-views-out cross-validation (poses\n"
+    "  of the left-out views re-fitted), the one with the fewest parameters whose held-out RMS\n"
+    "  is within one standard error of the lowest; the ranking is printed and kept in --report\n"
+    "  and --report-dir (docs/calibration.md, \"Model choice\"); --sensor alone restricts the\n"
+    "  candidates to that sensor, --folds N sets the folds. Fewer than N + 2 views: the default\n"
+    "  model below. Prints the\n"
     "  RMS and the projection uncertainty: the pixel error (1 sigma) that the corners' noise\n"
     "  leaves in projecting points at 0.3 m, 1 m and infinity (docs/calibration.md)\n"
     "  A failed calibration is not written (exit 1, the reasons printed): an RMS far above the\n"
@@ -54,11 +65,12 @@ const char* const calibrate_help =
     "  --centre image|search|U,V  distortion centre of the linear start: the image centre\n"
     "                (default), searched (docs/distortion-centre.md) or given in px\n"
     "  --linear-only the linear start is the result (no Levenberg-Marquardt)\n"
-    "  --model       noncentral (default): even distortion + viewpoint shift;\n"
-    "                central: even distortion; ocam: Scaramuzza/Matlab f0+f2r^2+f3r^3+f4r^4\n"
+    "  --model       forces one model: noncentral (with --dist-order/--shift-order alone too):\n"
+    "                even distortion + viewpoint shift; central: even distortion;\n"
+    "                ocam: Scaramuzza/Matlab f0+f2r^2+f3r^3+f4r^4\n"
     "  --dist-order  number of even distortion terms f0, f2, ... (6)\n"
     "  --shift-order number of viewpoint-shift terms g2, g4, ... (2; 0 for central)\n"
-    "  --sensor      homography (default; Tezaur eq. 5) or affine\n"
+    "  --sensor      homography (Tezaur eq. 5; the forced model's default) or affine\n"
     "  --outliers PX|none  gross corner errors are found and dropped by default (a robust scale of\n"
     "                the residuals, docs/calibration.md \"Gross errors\"); PX: drop corners with a\n"
     "                residual above PX pixels instead; none (or 0): drop no corner\n"
@@ -243,7 +255,7 @@ static void cmd_compare(const Args& a, const Observations& obs, SensorKind senso
         const axc_params ref = read_camera(a.get("reference"));
         results.push_back(fixed_camera_row(obs, ref, "reference " + std::filesystem::path(a.get("reference")).filename().string()));
     }
-    std::printf("%-24s %6s %12s %16s\n", "model", "params", "fit RMS px", "held-out RMS px");
+    std::printf("%-24s %6s %12s %16s %9s\n", "model", "params", "fit RMS px", "held-out RMS px", "+- SE");
     json table = json::array();
     int best = -1;
     for (size_t i = 0; i < results.size(); ++i) {
@@ -253,12 +265,14 @@ static void cmd_compare(const Args& a, const Observations& obs, SensorKind senso
             table.push_back({{"model", r.label}, {"error", r.error}});
             continue;
         }
-        std::printf("%-24s %6d %12.4f %16.4f%s\n", r.label.c_str(), r.parameters, r.fit_rms_px, r.heldout_rms_px,
-                    r.folds_failed ? "  (some folds failed)" : "");
+        std::printf("%-24s %6d %12.4f %16.4f %9.4f%s\n", r.label.c_str(), r.parameters, r.fit_rms_px,
+                    r.heldout_rms_px, r.heldout_se_px,
+                    r.folds_failed ? ("  (" + std::to_string(r.folds_failed) + " folds failed)").c_str() : "");
         table.push_back({{"model", r.label},
                          {"parameters", r.parameters},
                          {"fit_rms_px", r.fit_rms_px},
                          {"heldout_rms_px", r.heldout_rms_px},
+                         {"heldout_se_px", r.heldout_se_px},
                          {"heldout_corners", r.heldout_corners},
                          {"folds_failed", r.folds_failed}});
         if (i < rows.size() && std::isfinite(r.heldout_rms_px) &&
@@ -346,9 +360,40 @@ CalibrationOptions calibration_options(const Args& a)
     return o;
 }
 
-// --report REPORT.json: the options, the fit, each view and parameter.
+// Neither --model, --dist-order, --shift-order nor --linear-only: the data choose the model.
+static bool model_given(const Args& a)
+{
+    return a.has("model") || a.has("dist-order") || a.has("shift-order") || a.has("linear-only");
+}
+
+// The model search (docs/calibration.md, "Model choice"), its table printed:
+// o becomes the chosen candidate's options, started from its all-views fit
+// (*warm). False (and o untouched) for too few views to cross-validate.
+static bool choose_model(const Args& a, const Observations& obs, CalibrationOptions& o, ModelSelection& m,
+                         WarmStart& warm)
+{
+    SelectionOptions so;
+    so.folds = integer(a, "folds", so.folds, 2, 1000);
+    so.base = o;
+    so.restrict_sensor = a.has("sensor");
+    if ((int)obs.views.size() < so.folds + 2) {
+        std::printf("calibrate: %zu views are too few to choose the model by %d-fold cross-validation (at least "
+                    "%d); the default %s %d+%d %s\n", obs.views.size(), so.folds, so.folds + 2, to_string(o.model),
+                    o.dist_params, o.shift_params, to_string(o.sensor));
+        return false;
+    }
+    m = select_model(obs, so);
+    std::printf("calibrate: the model chosen by the data:\n%s", selection_table(m).c_str());
+    std::fflush(stdout);
+    o = chosen_options(m, o, &warm);
+    return true;
+}
+
+// --report REPORT.json: the options, the fit, each view and parameter (and
+// the model search's table, if it ran).
 static void write_calibration_json(OutputSet& outputs, const std::string& path, const Observations& obs,
-                                   const CalibrationOptions& o, const CalibrationResult& r)
+                                   const CalibrationOptions& o, const CalibrationResult& r,
+                                   const ModelSelection* selection)
 {
     json views = json::array();
     for (size_t j = 0; j < obs.views.size(); ++j) {
@@ -377,14 +422,17 @@ static void write_calibration_json(OutputSet& outputs, const std::string& path, 
                          {"projection_uncertainty", projection_uncertainty_json(r.projection_uncertainty)},
                          {"dropped_corners", dropped_corners_json(obs, r)},
                          {"warnings", r.warnings}};
-    outputs.add(path, report.dump(2) + "\n");
+    json out = report;
+    if (selection) out["model_selection"] = selection_json(*selection);
+    outputs.add(path, out.dump(2) + "\n");
 }
 
 // The calibration's report (as axcam report, with its poses), staged in outputs.
 static ReportResult stage_report(const Observations& obs, const CalibrationResult& r, const std::string& dir,
-                                 OutputSet& outputs)
+                                 OutputSet& outputs, const ModelSelection* selection)
 {
     ReportInput in;
+    in.model_selection = selection;
     in.camera = &r.params;
     in.observations = &obs;
     in.result = &r;
@@ -405,17 +453,23 @@ int cmd_calibrate(const Args& a)
         return 0;
     }
     if (!a.has("output")) throw std::invalid_argument("calibrate: -o CAM.axc is required");
-    const CalibrationOptions o = calibration_options(a);
+    CalibrationOptions o = calibration_options(a);
+    ModelSelection m;
+    WarmStart warm;
+    const bool searched = !model_given(a) && choose_model(a, obs, o, m, warm);
+    const ModelSelection* selection = searched ? &m : nullptr;
     CalibrationResult r = calibrate(obs, o);
     gate(a, obs, o, r);
     for (const auto& w : r.warnings) std::fprintf(stderr, "calibrate: warning: %s\n", w.c_str());
     write_camera(outputs, r.params, a.get("output"));
-    if (a.has("report")) write_calibration_json(outputs, a.get("report"), obs, o, r);
+    if (a.has("report")) write_calibration_json(outputs, a.get("report"), obs, o, r, selection);
     ReportResult report;
-    if (a.has("report-dir")) report = stage_report(obs, r, a.get("report-dir"), outputs);
+    if (a.has("report-dir")) report = stage_report(obs, r, a.get("report-dir"), outputs, selection);
     outputs.commit();
-    std::printf("calibrate: %s, RMS %.4f px, %d iterations, %.2f s -> %s\n", to_string(o.model), r.rms_px,
-                r.iterations, r.seconds, a.get("output").c_str());
+    const std::string model = searched ? m.table[m.chosen].label : to_string(o.model);
+    std::printf("calibrate: %s, RMS %.4f px, %d iterations, %.2f s%s -> %s\n", model.c_str(), r.rms_px,
+                r.iterations, r.seconds, searched ? fmt(" (model search %.1f s)", m.seconds).c_str() : "",
+                a.get("output").c_str());
     if (dropped_count(r)) std::printf("calibrate: %s\n", dropped_summary(obs, r).c_str());
     if (!r.projection_uncertainty.empty())
         std::printf("calibrate: projection uncertainty (1 sigma, from the corners' noise): %s\n",
