@@ -56,13 +56,16 @@ Fit fit(const SynthResult& s, ModelKind model, int dist, int shift, SensorKind s
     return f;
 }
 
-SynthResult session(uint64_t seed)
+// heldout_views: drawn from random streams of their own (sim/synth.cpp), so
+// the 36 calibration views are the same whatever their number.
+SynthResult session(uint64_t seed, int heldout_views = 12)
 {
     SynthOptions o;
     o.lens = "fisheye185";
     o.views = 36;
     o.noise_px = 0.3;
     o.seed = seed;
+    o.heldout_views = heldout_views;
     return synthesize(o);
 }
 
@@ -86,8 +89,11 @@ void test_noncentral_recovers_truth(void**)
 // fit. On seeds 1-10: the per-seed bar (true corners at true poses mean <=
 // 0.2 px and max <= 0.5 px, directions within 85 deg <= 0.3 px) in at least
 // 8 of 10 seeds, the median over seeds of the true-pose mean <= 0.15 px, and
-// held-out views within 1.10x of the true lens's floor in every seed. Under
-// the sanitizers two seeds: the search ends on a non-central model near the floor.
+// held-out views within 1.10x of the true lens's floor in every seed. The
+// floor ratio is measured on 120 held-out views: with synth's 12 it carries
+// a sampling noise of a few per cent (seed 5, the same fit: 1.104 on 12
+// views, 1.078 on 120). Under the sanitizers two seeds: the search ends on a
+// non-central model near the floor.
 void test_ten_seeds(void**)
 {
     const int seeds = kSanitizerBuild ? 2 : 10;
@@ -96,7 +102,7 @@ void test_ten_seeds(void**)
     double worst_floor = 0;
     std::printf("  seed  chosen model               true-pose mean / max  dir<=85 max  held-out/floor  time\n");
     for (int seed = 1; seed <= seeds; ++seed) {
-        const SynthResult s = session(seed);
+        const SynthResult s = session(seed, 120);
         const auto start = std::chrono::steady_clock::now();
         const ModelSelection m = select_model(s.observations, SelectionOptions());
         WarmStart warm;

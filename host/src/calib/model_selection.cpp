@@ -181,6 +181,7 @@ void Search::fit_all_views(const std::vector<size_t>& idx)
         o.threads = 1;
         o.gauss_newton_start = true;
         if (t % 2) o.warm_start = &warm[i];
+        else o.spatial_first_stage = true;  // from the linear start: (25)'s cheap iterations first
         try {
             fits[t] = calibrate(obs_, o);
         } catch (const std::exception& e) {
