@@ -210,6 +210,8 @@ void test_command_default(void**)
     assert_int_equal(r.status, 0);
     assert_true(r.out.find("the model chosen by the data") != std::string::npos);
     assert_true(r.out.find("<- chosen: ") != std::string::npos);
+    // printed once, though the printed report summary has it too
+    assert_true(r.out.find("<- chosen: ") == r.out.rfind("<- chosen: "));
     const json rep = json::parse(read_text_file(d + "/rep.json"));
     assert_true(rep.contains("model_selection"));
     int chosen = 0;

@@ -24,8 +24,11 @@ std::string row_text(const ModelSelection& m, int i)
     const ScoredCandidate& s = m.table[i];
     std::string line = fmt("%-26s %6d", s.label.c_str(), s.parameters);
     if (!s.error.empty()) return line + "  failed: " + s.error + "\n";
-    line += fmt(" %10.4f %10.4f +- %.4f %+10.5f +- %.5f %5d of %d", s.fit_rms_px, s.heldout_rms_px, s.heldout_se_px,
-                s.excess_px, s.excess_se_px, s.folds_failed, s.folds_run);
+    if (s.folds_run == 0 || !std::isfinite(s.heldout_rms_px))  // pruned by its fit: no fold was run
+        line += fmt(" %10.4f %21s %22s %5d of %d", s.fit_rms_px, "-", "-", s.folds_failed, s.folds_run);
+    else
+        line += fmt(" %10.4f %10.4f +- %.4f %+10.5f +- %.5f %5d of %d", s.fit_rms_px, s.heldout_rms_px,
+                    s.heldout_se_px, s.excess_px, s.excess_se_px, s.folds_failed, s.folds_run);
     if (s.pruned)
         line += s.folds_run ? "  pruned: clearly worse after " + std::to_string(s.folds_run) + " folds"
                             : std::string("  pruned: its fit RMS alone is clearly worse");

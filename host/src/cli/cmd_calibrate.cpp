@@ -180,9 +180,12 @@ const char* const report_help =
     "  Each view's pose is re-fitted for the camera; views it cannot pose are flagged, and\n"
     "  if it poses none (or projects none of their corners) nothing is written, exit 1.\n";
 
-static void print_report(const ReportResult& r, const std::string& dir)
+// The summary as summary.txt has it; its model search table is left out
+// when calibrate has printed it already (table_printed).
+static void print_report(const ReportResult& r, const std::string& dir, bool table_printed = false)
 {
-    std::printf("%s", r.summary.c_str());
+    const size_t table = table_printed ? r.summary.find("\nmodel search:\n") : std::string::npos;
+    std::printf("%s", table == std::string::npos ? r.summary.c_str() : r.summary.substr(0, table + 1).c_str());
     std::printf("report: %zu files -> %s\n", r.files.size(), dir.c_str());
 }
 
@@ -474,7 +477,7 @@ int cmd_calibrate(const Args& a)
     if (!r.projection_uncertainty.empty())
         std::printf("calibrate: projection uncertainty (1 sigma, from the corners' noise): %s\n",
                     format_uncertainty(r.projection_uncertainty).c_str());
-    if (a.has("report-dir")) print_report(report, a.get("report-dir"));
+    if (a.has("report-dir")) print_report(report, a.get("report-dir"), searched);
     return 0;
 }
 
