@@ -119,7 +119,30 @@ void test_fold_is_cheap(void**)
     std::printf("  all-views fit %.3f s (%d iterations), one fold warm-started from it %.3f s\n", full_s,
                 full.iterations, fold_s);
     assert_true(h.views() >= 6);
-    if (!kSanitizerBuild) assert_true(fold_s < 0.5 * full_s);
+    // Why a fold is cheap, counted rather than timed (times go to make bench):
+    // fold 0's training views (j % 5 != 0) from the linear start, and
+    // warm-started from the all-views fit (its poses of those views).
+    Observations train = s.observations;
+    train.views.clear();
+    CalibrationResult start = full;
+    start.poses.clear();
+    start.view_used.clear();
+    for (size_t j = 0; j < s.observations.views.size(); ++j)
+        if (j % 5 != 0) {
+            train.views.push_back(s.observations.views[j]);
+            start.poses.push_back(full.poses[j]);
+            start.view_used.push_back(full.view_used[j]);
+        }
+    const CalibrationResult cold = calibrate(train, o);
+    const WarmStart warm = warm_start_of(start);
+    CalibrationOptions w = o;
+    w.warm_start = &warm;
+    w.uncertainty = false;
+    const CalibrationResult hot = calibrate(train, w);
+    std::printf("  fold 0's training views: %d iterations from the linear start, %d warm-started (RMS %.6f / %.6f px)\n",
+                cold.iterations, hot.iterations, cold.rms_px, hot.rms_px);
+    assert_true(hot.iterations <= 6 && 2 * hot.iterations <= cold.iterations);
+    assert_true(std::fabs(hot.rms_px - cold.rms_px) < 1e-5);
 }
 
 // The standard errors against hand computation: views (sum of squares,

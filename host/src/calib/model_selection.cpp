@@ -228,10 +228,22 @@ void Search::prune(const std::vector<size_t>& idx)
     std::vector<char> first(obs_.views.size(), 0);
     for (size_t j = 0; j < first.size(); ++j) first[j] = int(j % so_.folds) < kPruneFolds;
     double lowest = std::numeric_limits<double>::infinity();
+    int lowest_at = -1;
     for (size_t i = 0; i < scored_.size(); ++i)
-        if (scored_[i].scored() && heldout_[i].folds_failed == 0) lowest = std::min(lowest, heldout_[i].rms_px(&first));
-    for (size_t i : idx)
-        if (scored_[i].scored() && heldout_[i].rms_px(&first) > so_.prune_ratio * lowest) scored_[i].pruned = true;
+        if (scored_[i].scored() && heldout_[i].folds_failed == 0 && heldout_[i].rms_px(&first) < lowest) {
+            lowest = heldout_[i].rms_px(&first);
+            lowest_at = (int)i;
+        }
+    for (size_t i : idx) {
+        if (!scored_[i].scored() || (int)i == lowest_at) continue;
+        // Clearly worse: by the ratio, or by its excess over the lowest on the
+        // same views, paired (the corner noise both share cancels), beyond
+        // prune_se of its standard error; the 1-SE rule takes none beyond 1.
+        double se = NAN;
+        const double excess = lowest_at < 0 ? NAN : heldout_[i].difference_px(heldout_[lowest_at], &se);
+        if (heldout_[i].rms_px(&first) > so_.prune_ratio * lowest || (se > 0 && excess > so_.prune_se * se))
+            scored_[i].pruned = true;
+    }
 }
 
 // Before any fold: a fit RMS (an optimistic held-out RMS) above prune_ratio

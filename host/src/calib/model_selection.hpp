@@ -39,6 +39,7 @@ struct SelectionOptions {
     std::vector<int> shift_orders{0, 2};
     double prune_ratio = 1.05;   // after the first two folds: held-out RMS above this x the best's
                                  // on the same views ends a candidate's folds
+    double prune_se = 4.0;       // ... as does an excess over the best's above this x its paired SE
 };
 
 struct ScoredCandidate {
