@@ -118,7 +118,7 @@ DEMO_DIR := $(BUILD)/demo
 demo: $(AXCAM_BIN) example
 	@rm -rf $(DEMO_DIR)
 	$(AXCAM_BIN) synth --lens fisheye185 --views 36 --noise 0.3 --seed 1 --render charuco -o $(DEMO_DIR)
-	$(AXCAM_BIN) calibrate --images $(DEMO_DIR)/images --board charuco:14x10:0.04 --model noncentral \
+	$(AXCAM_BIN) calibrate --images $(DEMO_DIR)/images --board charuco:14x10:0.04 \
 	    -o $(DEMO_DIR)/camera.axc --report $(DEMO_DIR)/report.json --report-dir $(DEMO_DIR)/report
 	$(AXCAM_BIN) eval $(DEMO_DIR)/camera.axc --truth $(DEMO_DIR) --report $(DEMO_DIR)/report.json
 	$(AXCAM_BIN) info $(DEMO_DIR)/camera.axc
