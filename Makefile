@@ -109,9 +109,12 @@ include host/host.mk
 # the sanitizers; test_detect and test_cli run the detectors there).
 HOSTILE_SAN_HEAVY := rigsynth rigcalib rigeval xcorner aprilgrid hardsynth refine
 HOSTILE_CASES := $(if $(filter 1,$(SAN_QUICK)),$(filter-out $(foreach a,$(HOSTILE_SAN_HEAVY),tests/hostile/cases/$(a).tsv tests/hostile/cases/$(a)-known.tsv),$(wildcard tests/hostile/cases/*.tsv)),)
+# A case's time limit: 20 s; under the sanitizers 120 s (a default calibrate
+# runs the model search, several times slower there).
+HOSTILE_TIMEOUT ?= $(if $(filter 1,$(SAN)),120,20)
 .PHONY: hostile-test
 hostile-test: $(AXCAM_BIN) $(EMUL_PRELOAD)
-	AXCAM_FAKE_RIG_LIB=$(EMUL_PRELOAD) tests/hostile/run.sh $(AXCAM_BIN) $(HOSTILE_CASES)
+	HOSTILE_TIMEOUT=$(HOSTILE_TIMEOUT) AXCAM_FAKE_RIG_LIB=$(EMUL_PRELOAD) tests/hostile/run.sh $(AXCAM_BIN) $(HOSTILE_CASES)
 
 # ---- demo (the README's first command): the host tool on a simulated session --
 DEMO_DIR := $(BUILD)/demo
